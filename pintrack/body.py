@@ -1,0 +1,313 @@
+"""The body: a Pinocchio model with a free-flyer root, its ellipsoid parts and its spherical joint groups.
+
+A :class:`Body` is loaded once from a URDF and shared; nothing in pintrack mutates it. Per-frame state (the
+pose q and the scale) lives elsewhere, and each user of the body makes its own ``pin.Data``.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from pintrack.errors import BodyError, NameNotFoundError
+from pintrack.geometry import Ellipsoid, ellipsoid_from_geometry
+
+_REVOLUTE = {"revolute"}
+_UNSUPPORTED = {"prismatic", "planar", "floating"}
+
+
+def default_body_path() -> Path:
+    """Path of the default body, models/human28.urdf."""
+    return Path(__file__).resolve().parent.parent / "models" / "human28.urdf"
+
+
+@dataclass(frozen=True)
+class Part:
+    """One body part: an ellipsoid rigidly attached to a Pinocchio joint frame.
+
+    Attributes:
+        name: the URDF link name.
+        joint_id: index of the Pinocchio joint whose frame carries the part.
+        centre: (3,) float64 ellipsoid centre in the joint frame [m].
+        rotation: (3, 3) float64 ellipsoid axes (columns) in the joint frame.
+        semi_axes: (3,) float64 semi-axes [m].
+        side: "left", "right" or "centre", from the link name (used for colours only).
+    """
+
+    name: str
+    joint_id: int
+    centre: NDArray[np.float64]
+    rotation: NDArray[np.float64]
+    semi_axes: NDArray[np.float64]
+    side: str
+
+
+@dataclass(frozen=True)
+class JointGroup:
+    """An anatomical joint: revolutes whose axes meet in one point, linked by geometry-free links.
+
+    A group of three mutually orthogonal axes is a spherical joint; its rotation ``R_rel`` (the last
+    joint's frame in the frame of the joint before the group) factors as
+    ``E(b1, q1) E(b2, q2) E(b3, q3) P`` with fixed unit axes ``b_k`` (see :mod:`pintrack.reparam`).
+
+    Attributes:
+        name: the common prefix of the joint names (e.g. "left_shoulder").
+        joint_ids: Pinocchio joint indices, parent first.
+        q_index: indices of the group's angles in q.
+        axes: (3, k) float64 the axes b_k in the parent joint's frame.
+        offset: (3, 3) float64 the constant factor P.
+        spherical: True for three mutually orthogonal axes (re-parametrised while tracking).
+    """
+
+    name: str
+    joint_ids: tuple[int, ...]
+    q_index: tuple[int, ...]
+    axes: NDArray[np.float64]
+    offset: NDArray[np.float64]
+    spherical: bool
+
+
+class Body:
+    """A trackable body loaded from a URDF (never mutated after loading).
+
+    Attributes:
+        model: the Pinocchio model (free-flyer root, nq = 7 + number of revolutes).
+        parts: the ellipsoid parts, in URDF link order.
+        groups: the anatomical joint groups covering every revolute.
+        joint_names: (nq - 7,) the revolute joint names in q order.
+        lower: (nq - 7,) float64 lower joint limits [rad].
+        upper: (nq - 7,) float64 upper joint limits [rad].
+        path: the URDF file.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        """Load a body; see :meth:`from_urdf`."""
+        self.path = Path(path)
+        self.model, self._urdf_root = _load_model(self.path)
+        self.joint_names: tuple[str, ...] = tuple(self.model.names[j] for j in range(2, self.model.njoints))
+        nq = self.model.nq
+        self.lower = np.asarray(self.model.lowerPositionLimit[7:nq], dtype=np.float64).copy()
+        self.upper = np.asarray(self.model.upperPositionLimit[7:nq], dtype=np.float64).copy()
+        self.parts: tuple[Part, ...] = _load_parts(self.model, self.path)
+        self.groups: tuple[JointGroup, ...] = _find_groups(self.model, self.parts)
+        self.link_names = tuple(f.name for f in self.model.frames if f.type == pin.FrameType.BODY)
+
+    @classmethod
+    def from_urdf(cls, path: str | Path | None = None) -> Body:
+        """Load a URDF body (the default body when ``path`` is None).
+
+        Raises:
+            BodyError: the file is missing or malformed, has unsupported joints or no geometry.
+        """
+        return cls(default_body_path() if path is None else path)
+
+    @property
+    def nq(self) -> int:
+        """Length of q."""
+        return int(self.model.nq)
+
+    @property
+    def root_link(self) -> str:
+        """Name of the root link (the torso on the default body)."""
+        return self.link_names[0]
+
+    def part_index(self, name: str) -> int:
+        """Index of a part by link name.
+
+        Raises:
+            NameNotFoundError: no part has that name.
+        """
+        for i, p in enumerate(self.parts):
+            if p.name == name:
+                return i
+        raise NameNotFoundError("link", name, [p.name for p in self.parts])
+
+    def joint_index(self, name: str) -> int:
+        """Index in q[7:] of a revolute joint by name.
+
+        Raises:
+            NameNotFoundError: no revolute joint has that name.
+        """
+        if name not in self.joint_names:
+            raise NameNotFoundError("joint", name, self.joint_names)
+        return self.joint_names.index(name)
+
+    def neutral(self) -> NDArray[np.float64]:
+        """(nq,) float64 q of the body at the origin, identity orientation, joint angles clipped to 0."""
+        q = np.zeros(self.nq)
+        q[6] = 1.0
+        q[7:] = np.clip(0.0, self.lower, self.upper)
+        return q
+
+    def clip(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """A copy of q with joint angles clipped to the limits and the quaternion normalised."""
+        out = np.array(q, dtype=np.float64)
+        out[3:7] /= np.linalg.norm(out[3:7])
+        out[7:] = np.clip(out[7:], self.lower, self.upper)
+        return out
+
+    def joint_placements(self, q: NDArray[np.float64], data: pin.Data | None = None) -> list[pin.SE3]:
+        """World (camera-frame) placement of every Pinocchio joint frame at q."""
+        data = self.model.createData() if data is None else data
+        pin.forwardKinematics(self.model, data, q)
+        return [data.oMi[j] for j in range(self.model.njoints)]
+
+    def part_poses(
+        self, q: NDArray[np.float64], data: pin.Data | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Camera-frame centre and axes of every part's ellipsoid at q.
+
+        Returns:
+            centres: (P, 3) float64 ellipsoid centres [m]; rotations: (P, 3, 3) float64 axes (columns).
+        """
+        oMi = self.joint_placements(q, data)
+        centres = np.empty((len(self.parts), 3))
+        rots = np.empty((len(self.parts), 3, 3))
+        for k, p in enumerate(self.parts):
+            m = oMi[p.joint_id]
+            centres[k] = m.rotation @ p.centre + m.translation
+            rots[k] = m.rotation @ p.rotation
+        return centres, rots
+
+    def joint_centres(self, q: NDArray[np.float64], data: pin.Data | None = None) -> NDArray[np.float64]:
+        """(G, 3) float64 camera-frame centre of every joint group [m] (the scoring points with part centres)."""
+        oMi = self.joint_placements(q, data)
+        return np.array([oMi[g.joint_ids[0]].translation for g in self.groups])
+
+
+def _load_model(path: Path) -> tuple[pin.Model, ET.Element]:
+    if not path.is_file():
+        raise BodyError(f"body URDF {str(path)!r} not found")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise BodyError(f"body URDF {str(path)!r} is not valid XML: {exc}") from None
+    if root.tag != "robot":
+        raise BodyError(f"body URDF {str(path)!r} has no <robot> element")
+    for joint in root.iter("joint"):
+        kind = joint.get("type", "")
+        if kind in _UNSUPPORTED:
+            raise BodyError(
+                f"joint {joint.get('name')!r} is {kind}: only revolute, continuous and fixed joints are tracked"
+            )
+        if kind == "continuous":
+            raise BodyError(
+                f"joint {joint.get('name')!r} is continuous: give it revolute limits (q holds plain angles)"
+            )
+    try:
+        model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    except Exception as exc:  # Pinocchio raises bare RuntimeError/ValueError on malformed URDFs
+        raise BodyError(f"body URDF {str(path)!r} cannot be loaded: {str(exc).splitlines()[0]}") from None
+    if model.nq != model.nv + 1:
+        raise BodyError(f"body URDF {str(path)!r} has joints that are not plain revolutes")
+    return model, root
+
+
+def _side(name: str) -> str:
+    low = name.lower()
+    if low.startswith(("left", "l_")) or "left" in low:
+        return "left"
+    if low.startswith(("right", "r_")) or "right" in low:
+        return "right"
+    return "centre"
+
+
+def _load_parts(model: pin.Model, path: Path) -> tuple[Part, ...]:
+    import yourdfpy
+
+    try:
+        urdf = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False,
+                                  build_collision_scene_graph=False, load_collision_meshes=False)
+    except Exception as exc:
+        raise BodyError(f"body URDF {str(path)!r} cannot be parsed: {str(exc).splitlines()[0]}") from None
+    parts: list[Part] = []
+    for link in urdf.robot.links:
+        geoms = link.collisions if link.collisions else link.visuals
+        if not geoms:
+            continue
+        if not model.existFrame(link.name):
+            continue
+        frame = model.frames[model.getFrameId(link.name)]
+        jMl = frame.placement.homogeneous
+        for k, g in enumerate(geoms):
+            if g.geometry is None:
+                continue
+            origin = np.eye(4) if g.origin is None else np.asarray(g.origin, dtype=np.float64)
+            ell: Ellipsoid = ellipsoid_from_geometry(g.geometry, origin, path.parent)
+            name = link.name if k == 0 else f"{link.name}#{k}"
+            parts.append(
+                Part(
+                    name=name,
+                    joint_id=int(frame.parentJoint),
+                    centre=jMl[:3, :3] @ ell.centre + jMl[:3, 3],
+                    rotation=jMl[:3, :3] @ ell.rotation,
+                    semi_axes=ell.semi_axes,
+                    side=_side(link.name),
+                )
+            )
+    if not parts:
+        raise BodyError(f"body URDF {str(path)!r} has no link with collision or visual geometry")
+    return tuple(parts)
+
+
+def _joint_axes(model: pin.Model) -> dict[int, NDArray[np.float64]]:
+    """Each revolute's unit axis in its own joint frame, read off Pinocchio's LOCAL Jacobian."""
+    data = model.createData()
+    q = pin.neutral(model)
+    pin.computeJointJacobians(model, data, q)
+    axes = {}
+    for j in range(2, model.njoints):
+        jac = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.LOCAL)
+        w = jac[3:, model.idx_vs[j]]
+        axes[j] = w / np.linalg.norm(w)
+    return axes
+
+
+def _common_prefix(names: list[str]) -> str:
+    if len(names) == 1:
+        return names[0].rsplit("_", 1)[0] if "_" in names[0] else names[0]
+    pre = names[0]
+    for n in names[1:]:
+        while not n.startswith(pre):
+            pre = pre[:-1]
+    return pre.rstrip("_") or names[0]
+
+
+def _find_groups(model: pin.Model, parts: tuple[Part, ...]) -> tuple[JointGroup, ...]:
+    carrying = {p.joint_id for p in parts}
+    axes = _joint_axes(model)
+    chains: list[list[int]] = []
+    group_of: dict[int, int] = {}
+    for j in range(2, model.njoints):
+        parent = model.parents[j]
+        offset = np.linalg.norm(model.jointPlacements[j].translation)
+        if parent >= 2 and parent not in carrying and offset < 1e-9 and len(chains[group_of[parent]]) < 3:
+            chains[group_of[parent]].append(j)
+            group_of[j] = group_of[parent]
+        else:
+            group_of[j] = len(chains)
+            chains.append([j])
+    groups = []
+    for chain in chains:
+        rots, bs = np.eye(3), []
+        for j in chain:
+            rots = rots @ model.jointPlacements[j].rotation
+            bs.append(rots @ axes[j])
+        b = np.array(bs).T
+        spherical = len(chain) == 3 and np.allclose(b.T @ b, np.eye(3), atol=1e-6)
+        groups.append(
+            JointGroup(
+                name=_common_prefix([model.names[j] for j in chain]),
+                joint_ids=tuple(chain),
+                q_index=tuple(int(model.idx_qs[j]) for j in chain),
+                axes=b,
+                offset=rots,
+                spherical=bool(spherical),
+            )
+        )
+    return tuple(groups)

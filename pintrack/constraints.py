@@ -1,0 +1,154 @@
+"""The brightness-constancy constraints: image gradients times the motion model, as rows of [A | B].
+
+A body pixel with spatial gradient (Ix, Iy) and temporal difference It gives ``Ix u + Iy v + It = 0``, its
+flow (u, v) linear in the motion parameters theta (n,) = [d log s, vx, vy, wx, wy, wz, joint parameters]:
+
+- the torso (the paper's eq. 16, decoupled): d log s scales the projection about the image centre,
+  (vx, vy) translate in the image plane [m], and w [rad] rotates about the torso's own origin o, the world
+  twist (o x w, w), so rotation and translation stay decoupled (Bregler and Malik's twist about the camera
+  origin would couple them);
+- each joint parameter j has a world (camera-frame) twist xi_j = (V_j, W_j): for a revolute, its column of
+  Pinocchio's WORLD-frame joint Jacobian (the spatial manipulator Jacobian); for a re-parametrised spherical
+  joint, rotation about camera axis e_k through the joint centre c, i.e. (c x e_k, e_k) (see reparam).
+
+A surface point p (X, Y, Z) [m] of a part moved by parameter j (when j is an ancestor of the part) moves by
+V_j + W_j x p, so its pixel moves by s * (P (V_j + W_j x p)). Dotted with (Ix, Iy) this is
+``s * [Ix, Iy, -Iy Z, Ix Z, Iy X - Ix Y] . [Vx, Vy, Wx, Wy, Wz]`` (the paper's B_ij = [Ix, Iy] P xi'_j p_i),
+and the scale column is ``Ix (u - cx) + Iy (v - cy)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from pintrack.body import Body
+
+N_ROOT = 6  # d log s, vx, vy, wx, wy, wz
+
+
+@dataclass(frozen=True)
+class MotionModel:
+    """The camera-frame twists of every motion parameter at one pose.
+
+    Attributes:
+        linear: (n, 3) float64 V_j, linear part of each parameter's twist at the camera origin [m/unit].
+        angular: (n, 3) float64 W_j, angular part [rad/unit].
+        active: (P, n) bool whether parameter j moves part k.
+    """
+
+    linear: NDArray[np.float64]
+    angular: NDArray[np.float64]
+    active: NDArray[np.bool_]
+
+    def part_twists(self) -> NDArray[np.float64]:
+        """(P, 5, n) float64 rows [Vx, Vy, Wx, Wy, Wz] per part, zero where a parameter does not move it."""
+        t = np.concatenate([self.linear[:, :2], self.angular], axis=1).T  # (5, n)
+        return t[None, :, :] * self.active[:, None, :]
+
+
+def motion_model(body: Body, data: pin.Data, q: NDArray[np.float64], reparam: bool = True) -> MotionModel:
+    """Twists of the motion parameters at pose q (runs Pinocchio's forward kinematics and Jacobians on data).
+
+    Args:
+        body: the body.
+        data: a ``pin.Data`` of ``body.model`` (overwritten).
+        q: (nq,) configuration.
+        reparam: spherical joints move by camera-axis rotations about their centre (True) or by their URDF
+            angles (False, exponential coordinates of each revolute; singular where a middle axis is at 90 deg).
+    """
+    model = body.model
+    n = model.nv
+    pin.computeJointJacobians(model, data, q)
+    lin = np.zeros((n, 3))
+    ang = np.zeros((n, 3))
+    o = np.asarray(q[:3], dtype=np.float64)
+    lin[1, 0] = 1.0
+    lin[2, 1] = 1.0
+    for k in range(3):
+        e = np.eye(3)[k]
+        lin[3 + k] = np.cross(o, e)
+        ang[3 + k] = e
+    for j in range(2, model.njoints):
+        iv = model.idx_vs[j]
+        jac = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)
+        lin[iv] = jac[:3, iv]
+        ang[iv] = jac[3:, iv]
+    if reparam:
+        for g in body.groups:
+            if not g.spherical:
+                continue
+            c = data.oMi[g.joint_ids[0]].translation
+            for k, j in enumerate(g.joint_ids):
+                iv = model.idx_vs[j]
+                e = np.eye(3)[k]
+                lin[iv] = np.cross(c, e)
+                ang[iv] = e
+    active = np.zeros((len(body.parts), n), dtype=bool)
+    active[:, :N_ROOT] = True
+    for k, part in enumerate(body.parts):
+        for j in model.supports[part.joint_id]:
+            if j >= 2:
+                active[k, model.idx_vs[j]] = True
+    return MotionModel(linear=lin, angular=ang, active=active)
+
+
+def pixel_flow(
+    motion: MotionModel, points: NDArray[np.float64], part: NDArray[np.intp], scale_px_per_m: float,
+    centre: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Pixel displacement per unit of each motion parameter.
+
+    Args:
+        motion: the twists at the current pose.
+        points: (N, 3) camera-frame surface points [m].
+        part: (N,) part index of each point.
+        scale_px_per_m: the scale s of the image level [px/m].
+        centre: (2,) image centre of that level [px].
+
+    Returns:
+        (N, 2, n) float64 d(u, v)/d theta [px/unit].
+    """
+    v = motion.linear[None] * motion.active[part][:, :, None]  # (N, n, 3)
+    w = motion.angular[None] * motion.active[part][:, :, None]
+    d = v + np.cross(w, points[:, None, :])
+    flow = scale_px_per_m * d[:, :, :2].transpose(0, 2, 1)
+    flow[:, :, 0] = scale_px_per_m * points[:, :2]
+    return flow
+
+
+def constraint_rows(
+    motion: MotionModel,
+    points: NDArray[np.float64],
+    part: NDArray[np.intp],
+    grad: NDArray[np.float64],
+    scale_px_per_m: float,
+) -> NDArray[np.float64]:
+    """The rows s * [A | B] of the global linear system, one per pixel, vectorised per part.
+
+    Args:
+        motion: the twists at the current pose.
+        points: (N, 3) camera-frame surface points [m].
+        part: (N,) part index of each point.
+        grad: (N, 2) image gradient (Ix, Iy) at each point [grey/px].
+        scale_px_per_m: the scale s of the image level [px/m].
+
+    Returns:
+        (N, n) float64 d(brightness)/d theta [grey/unit].
+    """
+    ix, iy = grad[:, 0], grad[:, 1]
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    feats = scale_px_per_m * np.stack([ix, iy, -iy * z, ix * z, iy * x - ix * y], axis=1)  # (N, 5)
+    twists = motion.part_twists()  # (P, 5, n)
+    rows = np.empty((len(points), twists.shape[2]))
+    order = np.argsort(part, kind="stable")
+    bounds = np.searchsorted(part[order], np.arange(twists.shape[0] + 1))
+    for k in range(twists.shape[0]):
+        idx = order[bounds[k] : bounds[k + 1]]
+        if len(idx):
+            rows[idx] = feats[idx] @ twists[k]
+    rows[:, 0] = scale_px_per_m * (ix * x + iy * y)
+    return rows

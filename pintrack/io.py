@@ -1,0 +1,178 @@
+"""Files: streaming video frames, the initial-pose JSON and the result .npz (written atomically)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from pintrack.body import Body
+from pintrack.errors import InitError, ResultError, VideoError
+from pintrack.pose import Pose
+
+
+class VideoReader:
+    """Frames of a video file, decoded one at a time (memory does not grow with length).
+
+    Attributes:
+        path: the video file.
+        width, height: frame size [px]; fps: frame rate [1/s]; frame_count: as the container says (may be 0).
+        stopped_early: after iteration, True when decoding failed before the container's frame count.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        """Open a video.
+
+        Raises:
+            VideoError: the file is missing, not a video, or has no frame.
+        """
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise VideoError(f"video {str(self.path)!r} not found")
+        if self.path.stat().st_size == 0:
+            raise VideoError(f"video {str(self.path)!r} is empty")
+        cap = cv2.VideoCapture(str(self.path))
+        ok, first = cap.read() if cap.isOpened() else (False, None)
+        if not ok or first is None:
+            cap.release()
+            raise VideoError(f"{str(self.path)!r} is not a readable video (no frame could be decoded)")
+        self._cap = cap
+        self._first: NDArray[np.uint8] | None = first
+        self.height, self.width = first.shape[:2]
+        self.fps = float(cap.get(cv2.CAP_PROP_FPS) or 30.0) or 30.0
+        self.frame_count = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
+        self.stopped_early = False
+        self.decoded = 0
+
+    def __iter__(self) -> Iterator[NDArray[np.uint8]]:
+        """Yield (H, W, 3) uint8 BGR frames."""
+        if self._first is None:
+            raise VideoError(f"video {str(self.path)!r} can be read only once")
+        frame, self._first = self._first, None
+        while frame is not None:
+            self.decoded += 1
+            yield frame
+            ok, frame = self._cap.read()
+            if not ok:
+                frame = None
+        self._cap.release()
+        self.stopped_early = 0 < self.frame_count and self.decoded < self.frame_count - 1
+
+
+def _number(value: Any, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InitError(f"{what} must be a number, got {value!r}")
+    out = float(value)
+    if not math.isfinite(out):
+        raise InitError(f"{what} is {value!r}; it must be finite")
+    return out
+
+
+def read_init(path: str | Path, body: Body) -> Pose:
+    """Read an initial pose ``{"q": [nq numbers], "scale": s}``.
+
+    Raises:
+        InitError: missing file, bad JSON, wrong length, non-finite values or a non-positive scale.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InitError(f"init file {str(p)!r} not found")
+    try:
+        doc = json.loads(p.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InitError(f"init file {str(p)!r} is not valid JSON: {exc}") from None
+    if not isinstance(doc, dict) or "q" not in doc or "scale" not in doc:
+        raise InitError(f"init file {str(p)!r} must be an object with 'q' and 'scale'")
+    if not isinstance(doc["q"], list):
+        raise InitError(f"init file {str(p)!r}: 'q' must be a list of {body.nq} numbers")
+    q = np.array([_number(v, f"q[{i}]") for i, v in enumerate(doc["q"])])
+    if q.shape != (body.nq,):
+        raise InitError(f"init file {str(p)!r}: 'q' has {q.size} values, the body needs {body.nq}")
+    scale = _number(doc["scale"], "scale")
+    if scale <= 0:
+        raise InitError(f"init file {str(p)!r}: scale {scale} must be positive [px/m]")
+    if np.linalg.norm(q[3:7]) < 1e-9:
+        raise InitError(f"init file {str(p)!r}: quaternion q[3:7] is zero")
+    return Pose(q=body.clip(q), scale_px_per_m=scale)
+
+
+def write_init(path: str | Path, pose: Pose, **extra: Any) -> None:
+    """Write an initial pose (atomically), with optional extra fields."""
+    doc = {"q": [float(v) for v in pose.q], "scale": float(pose.scale_px_per_m), **extra}
+    _atomic_write(Path(path), json.dumps(doc, indent=1).encode())
+
+
+def check_writable(path: str | Path) -> None:
+    """Fail early (before hours of tracking) when ``path``'s folder cannot take a new file.
+
+    Raises:
+        ResultError: the folder is missing or not writable, or the path is a folder.
+    """
+    p = Path(path)
+    folder = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise ResultError(f"output {str(p)!r} is a folder")
+    if not folder.is_dir():
+        raise ResultError(f"output folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise ResultError(f"output folder {str(folder)!r} is not writable")
+
+
+def _atomic_write(path: Path, payload: bytes) -> None:
+    check_writable(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent if str(path.parent) else ".")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(payload)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_result(path: str | Path, body: Body, arrays: dict[str, NDArray[Any]]) -> None:
+    """Write a result .npz atomically (a temporary file renamed): an earlier result is never clobbered.
+
+    Args:
+        path: the .npz to write.
+        body: the tracked body (gives ``joint_names``).
+        arrays: at least ``q`` (T, nq) and ``scale`` (T,); more per-frame arrays may follow.
+    """
+    p = Path(path)
+    check_writable(p)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".npz", dir=p.parent if str(p.parent) else ".")
+    os.close(fd)
+    try:
+        np.savez(tmp, joint_names=np.array(body.joint_names, dtype=str), **arrays)
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def read_result(path: str | Path) -> dict[str, NDArray[Any]]:
+    """Read a result .npz into a dict of arrays.
+
+    Raises:
+        ResultError: missing file, not an npz, or without ``q``/``scale``.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ResultError(f"result {str(p)!r} not found")
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            out = {k: z[k] for k in z.files}
+    except Exception as exc:
+        raise ResultError(f"result {str(p)!r} is not a readable .npz: {exc}") from None
+    for key in ("q", "scale"):
+        if key not in out:
+            raise ResultError(f"result {str(p)!r} has no {key!r} array")
+    return out

@@ -1,0 +1,120 @@
+"""Rasterising the body's ellipsoids: per-pixel part id and camera-frame surface point, with a z-buffer.
+
+Under orthographic projection each pixel's viewing ray is the line (X, Y, Z) with X, Y fixed. For an
+ellipsoid (x - c)^T M (x - c) = 1 with M = R diag(1/a^2) R^T, the ray meets it where
+``M22 t^2 + 2 (M02 dx + M12 dy) t + (M00 dx^2 + 2 M01 dx dy + M11 dy^2 - 1) = 0`` with t = Z - cZ; the smaller
+root is the visible (nearest) surface. The projected ellipse's half-extent in X is sqrt((R diag(a^2) R^T)_00).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pintrack.camera import Camera
+
+
+@dataclass(frozen=True)
+class Raster:
+    """What the camera sees of the body at one pose.
+
+    Attributes:
+        part_id: (H, W) int16 index of the visible part per pixel, -1 for background.
+        points: (H, W, 3) float64 camera-frame surface point per pixel [m] (undefined on background).
+        normal_z: (H, W) float32 z component of the outward unit surface normal (-1 faces the camera).
+    """
+
+    part_id: NDArray[np.int16]
+    points: NDArray[np.float64]
+    normal_z: NDArray[np.float32]
+
+
+def ellipse_extent(rotation: NDArray[np.float64], semi_axes: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(2,) float64 half-extent in X and Y of an ellipsoid's orthographic silhouette [m]."""
+    cov = (rotation * semi_axes**2) @ rotation.T
+    return np.sqrt(np.diag(cov)[:2])
+
+
+def rasterize(
+    camera: Camera,
+    centres: NDArray[np.float64],
+    rotations: NDArray[np.float64],
+    semi_axes: NDArray[np.float64],
+) -> Raster:
+    """Rasterise ellipsoids at pixel centres with a z-buffer (self-occlusion).
+
+    Parts partly or wholly outside the image are clipped; pixels of no part get id -1.
+
+    Args:
+        camera: the camera of the pyramid level to rasterise at.
+        centres: (P, 3) camera-frame ellipsoid centres [m].
+        rotations: (P, 3, 3) ellipsoid axes (columns) in the camera frame.
+        semi_axes: (P, 3) semi-axes [m].
+    """
+    h, w = camera.height, camera.width
+    s = camera.scale_px_per_m
+    cx, cy = camera.centre
+    depth = np.full((h, w), np.inf)
+    part_id = np.full((h, w), -1, dtype=np.int16)
+    points = np.zeros((h, w, 3))
+    normal_z = np.zeros((h, w), dtype=np.float32)
+    for k in range(len(centres)):
+        c, r, a = centres[k], rotations[k], semi_axes[k]
+        ext = ellipse_extent(r, a)
+        u0 = int(np.floor(s * (c[0] - ext[0]) + cx))
+        u1 = int(np.ceil(s * (c[0] + ext[0]) + cx))
+        v0 = int(np.floor(s * (c[1] - ext[1]) + cy))
+        v1 = int(np.ceil(s * (c[1] + ext[1]) + cy))
+        u0, v0, u1, v1 = max(u0, 0), max(v0, 0), min(u1, w), min(v1, h)
+        if u0 >= u1 or v0 >= v1:
+            continue
+        m = (r / a**2) @ r.T
+        xs = (np.arange(u0, u1) + 0.5 - cx) / s
+        ys = (np.arange(v0, v1) + 0.5 - cy) / s
+        dx = (xs - c[0])[None, :]
+        dy = (ys - c[1])[:, None]
+        qa = m[2, 2]
+        qb = m[0, 2] * dx + m[1, 2] * dy
+        qc = m[0, 0] * dx**2 + 2 * m[0, 1] * dx * dy + m[1, 1] * dy**2 - 1.0
+        disc = qb**2 - qa * qc
+        inside = disc >= 0
+        if not inside.any():
+            continue
+        t = (-qb - np.sqrt(np.where(inside, disc, 0.0))) / qa
+        z = c[2] + t
+        win = depth[v0:v1, u0:u1]
+        take = inside & (z < win)
+        if not take.any():
+            continue
+        win[take] = z[take]
+        part_id[v0:v1, u0:u1][take] = k
+        pts = points[v0:v1, u0:u1]
+        pts[..., 0][take] = np.broadcast_to(xs[None, :], take.shape)[take]
+        pts[..., 1][take] = np.broadcast_to(ys[:, None], take.shape)[take]
+        pts[..., 2][take] = z[take]
+        # outward normal is M (x - c); its z component over its norm
+        d = np.stack([np.broadcast_to(dx, take.shape)[take], np.broadcast_to(dy, take.shape)[take], t[take]])
+        n = m @ d
+        normal_z[v0:v1, u0:u1][take] = (n[2] / np.linalg.norm(n, axis=0)).astype(np.float32)
+    return Raster(part_id=part_id, points=points, normal_z=normal_z)
+
+
+def interior_mask(part_id: NDArray[np.int16], margin: int = 1) -> NDArray[np.bool_]:
+    """(H, W) bool body pixels at least ``margin`` pixels (4-neighbourhood steps) from any other label.
+
+    Pixels at silhouettes and occlusion boundaries mix two motions (and the background) in their
+    gradients and their brightness; they are left out of the constraints on purpose.
+    """
+    ok = part_id >= 0
+    for _ in range(margin):
+        pid = part_id
+        same = np.ones_like(ok)
+        same[1:, :] &= pid[1:, :] == pid[:-1, :]
+        same[:-1, :] &= pid[:-1, :] == pid[1:, :]
+        same[:, 1:] &= pid[:, 1:] == pid[:, :-1]
+        same[:, :-1] &= pid[:, :-1] == pid[:, 1:]
+        ok &= same
+        part_id = np.where(ok, part_id, -2).astype(np.int16)
+    return ok

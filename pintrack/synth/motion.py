@@ -1,0 +1,92 @@
+"""Motions to render: the procedural Tai Chi-like default, and the :class:`Motion` container."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pintrack.body import Body
+from pintrack.pose import matrix_to_quat_xyzw
+from pintrack.reparam import axis_angle_matrix
+
+# Body frame (x forward, y left, z up) to the camera frame (x right, y down, z forward) for a body
+# facing the camera: body x -> -z, body y -> +x (the body's left is the image's right), body z -> -y.
+FACING_CAMERA = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]])
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A ground-truth motion in the camera frame.
+
+    Attributes:
+        q: (T, nq) float64 configurations.
+        scale: (T,) float64 projection scales [px/m].
+        fps: frames per second.
+        name: a short label.
+    """
+
+    q: NDArray[np.float64]
+    scale: NDArray[np.float64]
+    fps: float
+    name: str
+
+    def __len__(self) -> int:
+        """Number of frames."""
+        return len(self.q)
+
+
+def root_orientation(yaw: float, pitch: float = 0.0, roll: float = 0.0) -> NDArray[np.float64]:
+    """(4,) xyzw of a body facing the camera, turned by yaw (about its up axis), pitch and roll [rad]."""
+    r = FACING_CAMERA @ axis_angle_matrix(np.array([0.0, 0.0, 1.0]), yaw)
+    r = r @ axis_angle_matrix(np.array([0.0, 1.0, 0.0]), pitch) @ axis_angle_matrix(np.array([1.0, 0.0, 0.0]), roll)
+    return matrix_to_quat_xyzw(r)
+
+
+def taichi_motion(
+    body: Body, n_frames: int = 120, fps: float = 30.0, scale_px_per_m: float = 100.0, speed: float = 1.0,
+) -> Motion:
+    """Slow, large 3D arm and torso rotations in the manner of Tai Chi, with camera pan and depth change.
+
+    The left arm passes through 90 degrees of abduction (the shoulder's gimbal singularity) around t = 2 s.
+    Joints missing from the body are skipped, so any body with some of these names moves.
+
+    Args:
+        body: the body (joint names of the default body are used where present).
+        n_frames: number of frames.
+        fps: frame rate [1/s].
+        scale_px_per_m: mean projection scale [px/m] (100 px/m: a 1.70 m body is 170 px tall).
+        speed: time factor (2 = the same motion twice as fast).
+    """
+    t = speed * np.arange(n_frames) / fps
+    w = 2 * np.pi / 6.0
+    angles: dict[str, NDArray[np.float64]] = {}
+    for side, ph in (("left", 0.0), ("right", np.pi)):
+        angles[f"{side}_shoulder_flexion"] = 0.8 + 0.6 * np.sin(w * t + ph)
+        angles[f"{side}_shoulder_abduction"] = 0.75 + 0.8 * np.sin(w * t * 0.8 + ph + 0.4)
+        angles[f"{side}_shoulder_rotation"] = 0.3 * np.sin(w * t * 1.1 + ph)
+        angles[f"{side}_elbow_flexion"] = 0.9 + 0.5 * np.sin(w * t + ph + 1.0)
+        angles[f"{side}_elbow_pronation"] = 0.4 * np.sin(w * t * 0.7 + ph)
+        angles[f"{side}_wrist_flexion"] = 0.3 * np.sin(w * t * 1.3 + ph)
+        angles[f"{side}_wrist_deviation"] = 0.2 * np.sin(w * t * 0.9 + ph)
+        angles[f"{side}_hip_flexion"] = 0.25 + 0.15 * np.sin(w * t + ph)
+        angles[f"{side}_hip_abduction"] = 0.12 + 0.05 * np.sin(w * t * 0.5 + ph)
+        angles[f"{side}_hip_rotation"] = 0.15 * np.sin(w * t * 0.5 + ph)
+        angles[f"{side}_knee_flexion"] = 0.45 + 0.2 * np.sin(w * t + ph + 0.5)
+    q = np.tile(body.neutral(), (n_frames, 1))
+    for name, val in angles.items():
+        if name in body.joint_names:
+            q[:, 7 + body.joint_index(name)] = val
+    q[:, 7:] = np.clip(q[:, 7:], body.lower, body.upper)
+    yaw = 0.35 + 0.5 * np.sin(w * t * 0.6)
+    pitch = 0.08 * np.sin(w * t * 0.9)
+    roll = 0.05 * np.sin(w * t * 0.7)
+    for k in range(n_frames):
+        q[k, 3:7] = root_orientation(yaw[k], pitch[k], roll[k])
+    pan = 0.25 * np.sin(w * t * 0.35)  # camera pan: the whole scene slides in the camera frame
+    q[:, 0] = 0.12 * np.sin(w * t * 0.5) + pan
+    q[:, 1] = 0.05 + 0.03 * (angles["left_knee_flexion"] - 0.45)
+    q[:, 2] = 3.0
+    scale = scale_px_per_m * (1.0 + 0.06 * np.sin(w * t * 0.4))
+    return Motion(q=q, scale=scale, fps=fps, name="taichi")

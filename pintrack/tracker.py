@@ -1,0 +1,373 @@
+"""The tracker: per frame, the robust coarse-to-fine Gauss-Newton solve of the global system s [A | B] theta = -It.
+
+Each frame t is aligned to templates whose geometry is known: the body pixels of frame t-1 rasterised at the
+pose tracked there (exact appearance, small motion) and, optionally, an appearance model of each part in
+body coordinates taken from the first frame (no drift). A template pixel carries its part, its surface point
+in that part's joint frame and its brightness; moved by the current estimate it lands somewhere in frame t,
+whose brightness and gradient are sampled there (forward-additive Lucas-Kanade, i.e. iterated warping).
+Every step solves the damped, robustly weighted normal equations of all rows of all parts at once.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from pintrack.body import Body
+from pintrack.camera import Camera
+from pintrack.constraints import MotionModel, constraint_rows, motion_model, pixel_flow
+from pintrack.errors import InitError, VideoError
+from pintrack.image import Level, pyramid
+from pintrack.pose import Pose, apply_step
+from pintrack.raster import interior_mask, rasterize
+
+
+@dataclass(frozen=True)
+class TrackerOptions:
+    """How the tracker solves each frame.
+
+    Attributes:
+        levels: pyramid levels (1 = full resolution only).
+        iterations: Gauss-Newton iterations per level, coarsest first (len == levels).
+        robust: Cauchy weights on the residuals (shadows, occlusion, background leaking in).
+        reparam: spherical joints re-parametrised at every step (no gimbal singularity).
+        keyframe_weight: weight of the first-frame appearance model against the previous frame (0 = off).
+        photometric: fit a brightness gain and offset per part and template (shading changes).
+        template_gradient: use the template's gradient at its own pixel (the paper's single linear system)
+            instead of the warped current frame's.
+        max_points: at most this many template pixels per level and template (a fixed-seed subset).
+        damping: Levenberg-Marquardt damping, relative to the diagonal of the normal matrix.
+        min_facing: template pixels whose surface normal faces the camera less than this are left out.
+        tolerance_px: a level stops iterating when no part moves more than this [level px].
+    """
+
+    levels: int = 2
+    iterations: tuple[int, ...] = (4, 4)
+    robust: bool = True
+    reparam: bool = True
+    keyframe_weight: float = 1.0
+    photometric: bool = True
+    template_gradient: bool = False
+    max_points: int = 5000
+    damping: float = 1e-3
+    min_facing: float = 0.25
+    tolerance_px: float = 0.01
+    margin: int = 2
+    prior_pixels: float = 1.0
+    min_evidence: float = 4.0
+
+    @classmethod
+    def paper(cls) -> TrackerOptions:
+        """The paper's method: one linear least-squares solve per frame, full resolution, no weights."""
+        return cls(levels=1, iterations=(1,), robust=False, keyframe_weight=0.0, photometric=False,
+                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0)
+
+
+@dataclass(frozen=True)
+class FrameResult:
+    """The tracker's output for one frame.
+
+    Attributes:
+        index: frame number (0 is the initial pose as given).
+        q: (nq,) float64 configuration in the URDF's joint angles.
+        scale_px_per_m: projection scale [px/m].
+        residual: RMS photometric residual of the final step at full resolution [grey levels].
+        inlier_fraction: share of constraint pixels with robust weight above 0.5.
+        n_pixels: number of constraint pixels at full resolution.
+    """
+
+    index: int
+    q: NDArray[np.float64]
+    scale_px_per_m: float
+    residual: float = 0.0
+    inlier_fraction: float = 1.0
+    n_pixels: int = 0
+
+
+@dataclass
+class _Template:
+    """Template pixels at one level: part, joint-frame point, brightness, gradient, per-pixel weight."""
+
+    part: NDArray[np.intp]
+    local: NDArray[np.float64]
+    value: NDArray[np.float64]
+    grad: NDArray[np.float64]
+    weight: NDArray[np.float64]
+    gain: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    bias: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+
+
+def _world_points(body: Body, data: pin.Data, tpl: _Template) -> NDArray[np.float64]:
+    out = np.empty_like(tpl.local)
+    joint_of = np.array([p.joint_id for p in body.parts])
+    for k in np.unique(tpl.part):
+        sel = tpl.part == k
+        m = data.oMi[int(joint_of[k])]
+        out[sel] = tpl.local[sel] @ m.rotation.T + m.translation
+    return out
+
+
+class Tracker:
+    """Tracks a body through a stream of frames from a given initial pose.
+
+    The body is shared and never mutated; the tracker keeps only the previous frame's pyramid and pose, so
+    memory does not grow with the number of frames.
+    """
+
+    def __init__(self, body: Body, pose: Pose, options: TrackerOptions | None = None) -> None:
+        """Start a tracker.
+
+        Args:
+            body: the body to track.
+            pose: the pose of the first frame (validated: finite, right length, positive scale).
+            options: solver options (defaults: :class:`TrackerOptions`).
+
+        Raises:
+            InitError: the pose is malformed.
+        """
+        self.body = body
+        self.options = options or TrackerOptions()
+        if len(self.options.iterations) != self.options.levels:
+            raise InitError(
+                f"iterations {self.options.iterations} must give one count per level ({self.options.levels})"
+            )
+        q = np.asarray(pose.q, dtype=np.float64)
+        if q.shape != (body.nq,):
+            raise InitError(f"initial q has {q.size} values, the body needs {body.nq}")
+        if not np.all(np.isfinite(q)) or not np.isfinite(pose.scale_px_per_m):
+            raise InitError("initial q or scale has NaN or infinite values")
+        if pose.scale_px_per_m <= 0:
+            raise InitError(f"initial scale {pose.scale_px_per_m} must be positive [px/m]")
+        if np.linalg.norm(q[3:7]) < 1e-9:
+            raise InitError("initial quaternion q[3:7] is zero")
+        self.pose = Pose(q=body.clip(q), scale_px_per_m=float(pose.scale_px_per_m))
+        self._data = body.model.createData()
+        self._prev: list[Level] | None = None
+        self._keys: list[_Template] | None = None
+        self._size: tuple[int, int] | None = None
+        self._index = -1
+        self._rng = np.random.default_rng(0)
+        ends = []
+        for k, p in enumerate(body.parts):
+            long = int(np.argmax(p.semi_axes))
+            for f in (-0.8, 0.0, 0.8):
+                ends.append((k, p.centre + f * p.semi_axes[long] * p.rotation[:, long]))
+        self._anchors = _Template(
+            part=np.array([k for k, _ in ends], dtype=np.intp), local=np.array([x for _, x in ends]),
+            value=np.zeros(len(ends)), grad=np.zeros((len(ends), 2)), weight=np.ones(len(ends)),
+        )
+
+    # ----------------------------------------------------------------------------------------------
+    def track(self, frames: Iterable[NDArray[np.generic]]) -> Iterator[FrameResult]:
+        """Yield one result per frame; the first frame's result is the initial pose as given."""
+        for frame in frames:
+            yield self.step(frame)
+
+    def step(self, frame: NDArray[np.generic]) -> FrameResult:
+        """Track one more frame and return its result.
+
+        Raises:
+            VideoError: the frame's size differs from the first frame's.
+        """
+        arr = np.asarray(frame)
+        size = (arr.shape[0], arr.shape[1])
+        if self._size is None:
+            self._size = size
+        elif size != self._size:
+            raise VideoError(f"frame {self._index + 1} is {size[1]}x{size[0]}, the video began at "
+                             f"{self._size[1]}x{self._size[0]}")
+        opts = self.options
+        pyr = pyramid(arr, opts.levels)
+        self._index += 1
+        if self._prev is None:
+            self._prev = pyr
+            if opts.keyframe_weight > 0:
+                self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(opts.levels)]
+            return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
+        pose = self.pose
+        stats = (0.0, 1.0, 0)
+        for lv in reversed(range(opts.levels)):
+            tpls = [self._template(self._prev[lv], lv, self.pose)]
+            if self._keys is not None:
+                tpls.append(self._visible(self._keys[lv], lv, self.pose))
+            pose, stats = self._align(pyr[lv], lv, pose, tpls, opts.iterations[opts.levels - 1 - lv])
+        self.pose = pose
+        self._prev = pyr
+        return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, *stats)
+
+    # ----------------------------------------------------------------------------------------------
+    def _camera(self, level: int, pose: Pose) -> Camera:
+        assert self._size is not None
+        return Camera(self._size[1], self._size[0], pose.scale_px_per_m).at_level(level)
+
+    def _template(self, img: Level, level: int, pose: Pose, weight: float = 1.0) -> _Template:
+        body, opts = self.body, self.options
+        cam = self._camera(level, pose)
+        centres, rots = body.part_poses(pose.q, self._data)
+        semi = np.array([p.semi_axes for p in body.parts])
+        ras = rasterize(cam, centres, rots, semi)
+        ok = interior_mask(ras.part_id, self.options.margin) & (-ras.normal_z > opts.min_facing)
+        rows, cols = np.nonzero(ok)
+        if len(rows) > opts.max_points:
+            pick = np.sort(self._rng.choice(len(rows), opts.max_points, replace=False))
+            rows, cols = rows[pick], cols[pick]
+        part = ras.part_id[rows, cols].astype(np.intp)
+        pts = ras.points[rows, cols]
+        local = np.empty_like(pts)
+        for k in np.unique(part):
+            sel = part == k
+            m = self._data.oMi[body.parts[k].joint_id]
+            local[sel] = (pts[sel] - m.translation) @ m.rotation
+        samp = img.at_pixels(rows, cols).astype(np.float64)
+        w = np.full(len(rows), weight) * np.clip(-ras.normal_z[rows, cols], 0, 1)
+        n = len(body.parts)
+        return _Template(part, local, samp[:, 0], samp[:, 1:], w, np.ones(n), np.zeros(n))
+
+    def _visible(self, key: _Template, level: int, pose: Pose) -> _Template:
+        """The keyframe pixels not hidden at the current pose (z-buffer test against a fresh raster)."""
+        body = self.body
+        cam = self._camera(level, pose)
+        centres, rots = body.part_poses(pose.q, self._data)
+        semi = np.array([p.semi_axes for p in body.parts])
+        ras = rasterize(cam, centres, rots, semi)
+        pts = _world_points(body, self._data, key)
+        uv = cam.project(pts)
+        c = np.floor(uv[:, 0]).astype(np.intp)
+        r = np.floor(uv[:, 1]).astype(np.intp)
+        h, w = ras.part_id.shape
+        inside = (c >= 0) & (r >= 0) & (c < w) & (r < h)
+        vis = np.zeros(len(pts), dtype=bool)
+        ci, ri = c[inside], r[inside]
+        vis[inside] = (ras.part_id[ri, ci] == key.part[inside]) & (
+            np.abs(ras.points[ri, ci, 2] - pts[inside, 2]) < 0.03
+        )
+        weight = key.weight * vis * self.options.keyframe_weight
+        return replace(key, weight=weight, gain=key.gain.copy(), bias=key.bias.copy())
+
+    def _align(
+        self, img: Level, level: int, pose: Pose, tpls: list[_Template], iterations: int
+    ) -> tuple[Pose, tuple[float, float, int]]:
+        """Levenberg-Marquardt on the robust photometric cost of all templates at one level."""
+        opts = self.options
+        sigmas: list[float] = []
+        ev = self._evaluate(img, level, pose, tpls, sigmas, jacobian=True)
+        lam = opts.damping
+        for it in range(iterations):
+            cost, hess, grad, stats, cam = ev
+            if stats[2] == 0:
+                break
+            diag = np.diag(hess).copy()
+            reg = lam * diag + 1e-6 * max(float(np.mean(diag)), 1e-9)
+            step = -np.linalg.solve(hess + np.diag(reg), grad)
+            trial = apply_step(self.body, self._data, pose, step, opts.reparam)
+            moved = self._moved_px(pose, trial, cam)
+            if not opts.robust:  # the paper's plain solve: take the step as it comes
+                pose = trial
+                ev = self._evaluate(img, level, pose, tpls, sigmas, jacobian=it + 1 < iterations)
+                continue
+            new = self._evaluate(img, level, trial, tpls, sigmas, jacobian=True)
+            if new[0] <= cost:
+                pose, ev = trial, new
+                lam = max(lam / 3, 1e-6)
+            else:
+                lam *= 10
+                self._evaluate(img, level, pose, tpls, sigmas, jacobian=False)  # restore the kinematics
+            if moved < opts.tolerance_px:
+                break
+        return pose, ev[3]
+
+    def _moved_px(self, a: Pose, b: Pose, cam: Camera) -> float:
+        ca = self.body.part_poses(a.q, self._data)[0]
+        cb = self.body.part_poses(b.q, self._data)[0]
+        return float(cam.scale_px_per_m * np.max(np.linalg.norm((cb - ca)[:, :2], axis=1)))
+
+    def _evaluate(
+        self, img: Level, level: int, pose: Pose, tpls: list[_Template], sigmas: list[float], jacobian: bool
+    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64], tuple[float, float, int], Camera]:
+        """Robust cost, normal equations and statistics of all templates at a pose.
+
+        ``sigmas`` holds each template's residual scale, fixed at the level's first evaluation so that costs
+        compare across steps. Leaves ``self._data`` at the kinematics of ``pose``.
+        """
+        body, opts, data = self.body, self.options, self._data
+        nv = body.model.nv
+        motion = motion_model(body, data, pose.q, opts.reparam)
+        cam = self._camera(level, pose)
+        hess = np.zeros((nv, nv))
+        grad = np.zeros(nv)
+        evidence = np.zeros(len(body.parts))
+        cost, sq, wsum, inl, npx = 0.0, 0.0, 0.0, 0.0, 0
+        for k, tpl in enumerate(tpls):
+            pts = _world_points(body, data, tpl)
+            samp, inside = img.sample(cam.project(pts))
+            val = samp[:, 0].astype(np.float64)
+            w = tpl.weight * inside
+            if opts.photometric:
+                self._fit_photometric(tpl, val, w)
+            res = val - (tpl.gain[tpl.part] * tpl.value + tpl.bias[tpl.part])
+            if len(sigmas) <= k:
+                sel = w > 0
+                sigmas.append(max(1.4826 * float(np.median(np.abs(res[sel]))) if np.any(sel) else 1.0, 1.0))
+            if opts.robust:
+                c = 2.385 * sigmas[k]
+                rw = 1.0 / (1.0 + (res / c) ** 2)
+                cost += float(np.sum(w * 0.5 * c**2 * np.log1p((res / c) ** 2)))
+            else:
+                rw = np.ones_like(res)
+                cost += float(np.sum(w * 0.5 * res**2))
+            ww = w * rw
+            sq += float(np.sum(w * res**2))
+            wsum += float(np.sum(w))
+            inl += float(np.sum(w * (rw > 0.5)))
+            npx += int(np.sum(w > 0))
+            evidence += np.bincount(tpl.part, ww, len(body.parts))
+            if jacobian:
+                g = tpl.grad if opts.template_gradient else samp[:, 1:].astype(np.float64)
+                jac = constraint_rows(motion, pts, tpl.part, g, cam.scale_px_per_m)
+                jw = jac * ww[:, None]
+                hess += jw.T @ jac
+                grad += jw.T @ res
+        stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
+        if jacobian:
+            if opts.prior_pixels > 0:
+                hess += self._prior(motion, cam)
+            # a parameter whose parts the image barely shows is held where it is (a hand seen edge-on)
+            seen = (motion.active * evidence[:, None]).sum(axis=0)
+            frozen = seen < opts.min_evidence * 0.25**level
+            frozen[:6] = False
+            hess[frozen, :] = 0.0
+            hess[:, frozen] = 0.0
+            hess[frozen, frozen] = 1.0
+            grad[frozen] = 0.0
+        return cost, hess, grad, stats, cam
+
+    def _prior(self, motion: MotionModel, cam: Camera) -> NDArray[np.float64]:
+        """Normal matrix of the temporal prior: pixel motion of each part's centre and ends, squared."""
+        pts = _world_points(self.body, self._data, self._anchors)
+        flow = pixel_flow(motion, pts, self._anchors.part, cam.scale_px_per_m, cam.centre)
+        jf = flow.reshape(-1, flow.shape[2])
+        return (100.0 * self.options.prior_pixels) * (jf.T @ jf)
+
+    @staticmethod
+    def _fit_photometric(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64]) -> None:
+        """Per-part brightness gain and offset (weighted least squares of frame on template), kept sane."""
+        n = len(tpl.gain)
+        sw = np.bincount(tpl.part, w, n)
+        sx = np.bincount(tpl.part, w * tpl.value, n)
+        sy = np.bincount(tpl.part, w * val, n)
+        sxx = np.bincount(tpl.part, w * tpl.value**2, n)
+        sxy = np.bincount(tpl.part, w * tpl.value * val, n)
+        ok = sw > 20
+        mx = np.where(ok, sx / np.maximum(sw, 1e-9), 0)
+        my = np.where(ok, sy / np.maximum(sw, 1e-9), 0)
+        vx = np.where(ok, sxx / np.maximum(sw, 1e-9) - mx**2, 0)
+        cxy = np.where(ok, sxy / np.maximum(sw, 1e-9) - mx * my, 0)
+        # a ridge towards gain 1 keeps flat (textureless) parts from fitting an arbitrary gain
+        gain = np.where(ok, (cxy + 4.0) / (vx + 4.0), 1.0)
+        gain = np.clip(gain, 0.5, 2.0)
+        tpl.gain[:] = gain
+        tpl.bias[:] = np.where(ok, my - gain * mx, 0.0)
