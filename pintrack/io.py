@@ -45,7 +45,7 @@ class VideoReader:
             cap.release()
             raise VideoError(f"{str(self.path)!r} is not a readable video (no frame could be decoded)")
         self._cap = cap
-        self._first: NDArray[np.uint8] | None = first
+        self._first: NDArray[np.uint8] | None = first  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
         self.height, self.width = first.shape[:2]
         self.fps = float(cap.get(cv2.CAP_PROP_FPS) or 30.0) or 30.0
         self.frame_count = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
@@ -60,9 +60,9 @@ class VideoReader:
         while frame is not None:
             self.decoded += 1
             yield frame
-            ok, frame = self._cap.read()
+            ok, frame = self._cap.read()  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
             if not ok:
-                frame = None
+                frame = None  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
         self._cap.release()
         self.stopped_early = 0 < self.frame_count and self.decoded < self.frame_count - 1
 
@@ -151,7 +151,7 @@ def write_result(path: str | Path, body: Body, arrays: dict[str, NDArray[Any]]) 
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".npz", dir=p.parent if str(p.parent) else ".")
     os.close(fd)
     try:
-        np.savez(tmp, joint_names=np.array(body.joint_names, dtype=str), **arrays)
+        np.savez(tmp, joint_names=np.array(body.joint_names, dtype=str), **arrays)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
         os.replace(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -47,8 +47,10 @@ def frame_errors(
 
     Args:
         body: the body of both sequences.
-        q_true: (T, nq) ground-truth configurations; scale_true: (T,) their scales [px/m].
-        q_est: (T, nq) estimates; scale_est: (T,) their scales [px/m].
+        q_true: (T, nq) ground-truth configurations.
+        scale_true: (T,) their scales [px/m].
+        q_est: (T, nq) estimates.
+        scale_est: (T,) their scales [px/m].
         size: (width, height) of the frames [px].
     """
     data = body.model.createData()

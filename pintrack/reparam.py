@@ -64,7 +64,8 @@ def decompose(
         group: a spherical group (three orthogonal axes).
         rotation: (3, 3) the group's rotation in the frame before it.
         previous: (3,) angles at the last step [rad].
-        lower: (3,) lower limits [rad]; upper: (3,) upper limits [rad].
+        lower: (3,) lower limits [rad].
+        upper: (3,) upper limits [rad].
     """
     b = group.axes
     c = np.column_stack([b[:, 0], b[:, 1], np.cross(b[:, 0], b[:, 1])])
@@ -74,11 +75,11 @@ def decompose(
     cands = []
     if abs(s2) > 1.0 - 1e-10:
         q2 = np.arcsin(s2)
-        # Rx(q1) Ry(+-pi/2) Rz(lam q3) depends on q1 +- lam q3 only: read it from the (1, 0) / (1, 1) block.
-        sign = 1.0 if s2 > 0 else -1.0
-        combo = np.arctan2(m[1, 0], m[1, 1])  # = q1 + sign * lam q3
+        # Rx(q1) Ry(+pi/2) Rz(c) has row 1 = (sin(c + q1), cos(c + q1), 0) and Rx(q1) Ry(-pi/2) Rz(c) has
+        # (sin(c - q1), cos(c - q1), 0), with c = lam q3: only that sum or difference is defined.
+        combo = np.arctan2(m[1, 0], m[1, 1])
         q1 = float(previous[0])
-        q3 = lam * sign * (combo - q1)
+        q3 = lam * (combo - q1 if s2 > 0 else combo + q1)
         cands.append(np.array([q1, q2, q3]))
     else:
         q2a = np.arcsin(s2)

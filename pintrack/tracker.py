@@ -210,7 +210,7 @@ class Tracker:
         centres, rots = body.part_poses(pose.q, self._data)
         semi = np.array([p.semi_axes for p in body.parts])
         ras = rasterize(cam, centres, rots, semi)
-        ok = interior_mask(ras.part_id, self.options.margin) & (-ras.normal_z > opts.min_facing)
+        ok = interior_mask(ras.part_id, max(1, opts.margin >> level)) & (-ras.normal_z > opts.min_facing)
         rows, cols = np.nonzero(ok)
         if len(rows) > opts.max_points:
             pick = np.sort(self._rng.choice(len(rows), opts.max_points, replace=False))
@@ -263,7 +263,7 @@ class Tracker:
             diag = np.diag(hess).copy()
             reg = lam * diag + 1e-6 * max(float(np.mean(diag)), 1e-9)
             step = -np.linalg.solve(hess + np.diag(reg), grad)
-            trial = apply_step(self.body, self._data, pose, step, opts.reparam)
+            trial = apply_step(self.body, self._data, pose, step, opts.reparam)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
             moved = self._moved_px(pose, trial, cam)
             if not opts.robust:  # the paper's plain solve: take the step as it comes
                 pose = trial

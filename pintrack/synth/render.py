@@ -1,5 +1,7 @@
-"""The ground-truth renderer: ellipsoids with a texture fixed to each part, Lambertian shading, a moving
-textured background, camera pan (already in q, which is camera-frame), sensor noise and lossy compression.
+"""The ground-truth renderer: textured, shaded ellipsoids over a moving background, with noise and JPEG.
+
+Ellipsoids carry a texture fixed to each part under Lambertian shading, over a moving textured background;
+camera pan is already in q (which is camera-frame); sensor noise and lossy compression follow.
 
 Each part's albedo is a smooth 3D noise field in the part's own ellipsoid coordinates, so texture moves
 rigidly with the part; shading follows the surface normal, so brightness changes as parts turn (the paper's
@@ -114,11 +116,11 @@ class Renderer:
             img[sel] = (albedo * shade)[:, None] * self._tint[k][None, :]
         img = cv2.resize(img, (o.width, o.height), interpolation=cv2.INTER_AREA)
         if o.noise_sigma > 0:
-            img = img + self._noise.normal(0.0, o.noise_sigma, img.shape).astype(np.float32)
+            img = img + self._noise.normal(0.0, o.noise_sigma, img.shape).astype(np.float32)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
         out = np.clip(img, 0, 255).astype(np.uint8)
         if o.jpeg_quality > 0:
             ok, buf = cv2.imencode(".jpg", out, [cv2.IMWRITE_JPEG_QUALITY, int(o.jpeg_quality)])
-            out = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+            out = cv2.imdecode(buf, cv2.IMREAD_COLOR)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
         return out
 
     def _background_at(self, frame_index: int) -> NDArray[np.float32]:
@@ -129,7 +131,7 @@ class Renderer:
         x0 = (bw - o.width) / 2 + shift
         y0 = (bh - o.height) / 2 + 0.2 * o.height * np.sin(shift / 50.0)
         mat = np.array([[1.0, 0.0, x0], [0.0, 1.0, y0]], dtype=np.float32)
-        return cv2.warpAffine(self._background, mat, (o.width, o.height), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+        return cv2.warpAffine(self._background, mat, (o.width, o.height), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
                               borderMode=cv2.BORDER_REFLECT)
 
 

@@ -1,0 +1,25 @@
+"""01: render a short synthetic performer, track it, and print the accuracy against ground truth."""
+
+import numpy as np
+
+from pintrack import Body, Pose, Tracker
+from pintrack.metrics import frame_errors
+from pintrack.synth.motion import taichi_motion
+from pintrack.synth.render import RenderOptions
+from pintrack.synth.sequence import frames
+
+
+def main(n_frames: int = 20) -> None:
+    """Track ``n_frames`` of the procedural Tai Chi-like motion."""
+    body = Body.from_urdf()
+    motion = taichi_motion(body, n_frames)
+    tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])))
+    results = list(tracker.track(frames(body, motion, RenderOptions())))
+    q = np.array([r.q for r in results])
+    s = np.array([r.scale_px_per_m for r in results])
+    err = frame_errors(body, motion.q, motion.scale, q, s, (320, 240))
+    print(f"median 2D error {np.median(err.px):.2f} px, worst {err.px.max():.2f} px")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,95 @@
+"""The benchmark: synthetic sequences with ground truth, tracked by each method, scored and timed."""
+
+from __future__ import annotations
+
+import time
+import tracemalloc
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pintrack.body import Body
+from pintrack.metrics import frame_errors
+from pintrack.pose import Pose
+from pintrack.synth.motion import Motion, taichi_motion
+from pintrack.synth.render import RenderOptions
+from pintrack.synth.sequence import frames
+from pintrack.tracker import Tracker, TrackerOptions
+
+METHODS = {"pintrack": TrackerOptions(), "paper-single-solve": TrackerOptions.paper()}
+
+
+@dataclass(frozen=True)
+class BenchRow:
+    """One method on one sequence.
+
+    Attributes:
+        sequence, method: labels; frames: number of frames.
+        median_px, worst_px: median and worst over frames of the mean 2D error [px].
+        median_mm: median root-relative 3D error [mm]; median_deg: median joint-angle error [deg].
+        drift_px_per_frame: slope of a line fitted to the 2D error over frames [px/frame].
+        fps: tracking frames per second (median over repeats); peak_mb: peak traced memory [MB].
+    """
+
+    sequence: str
+    method: str
+    frames: int
+    median_px: float
+    worst_px: float
+    median_mm: float
+    median_deg: float
+    drift_px_per_frame: float
+    fps: float
+    peak_mb: float
+
+
+def sequences(body: Body, n_frames: int, mocap_dir: Path | None) -> list[Motion]:
+    """The benchmark motions: procedural Tai Chi, and each CMU clip in ``mocap_dir`` when it exists."""
+    out = [taichi_motion(body, n_frames)]
+    if mocap_dir is not None and mocap_dir.is_dir():
+        from pintrack.synth.bvh import read_bvh
+        from pintrack.synth.retarget import retarget
+
+        for path in sorted(mocap_dir.glob("*.bvh")):
+            out.append(retarget(body, read_bvh(path), n_frames=n_frames, name=path.stem))
+    return out
+
+
+def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repeats: int = 3) -> BenchRow:
+    """Track one rendered motion with one method (frames pre-rendered so only tracking is timed)."""
+    video = list(frames(body, motion, render))
+    times, peak, result = [], 0.0, None
+    for rep in range(repeats):
+        tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), METHODS[method])
+        if rep == 0:
+            tracemalloc.start()
+        t0 = time.perf_counter()
+        res = list(tracker.track(video))
+        times.append(time.perf_counter() - t0)
+        if rep == 0:
+            peak = tracemalloc.get_traced_memory()[1] / 1e6
+            tracemalloc.stop()
+            result = res
+    assert result is not None
+    q = np.array([r.q for r in result])
+    s = np.array([r.scale_px_per_m for r in result])
+    err = frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
+    slope = float(np.polyfit(np.arange(len(err.px)), err.px, 1)[0])
+    return BenchRow(
+        sequence=motion.name, method=method, frames=len(motion), median_px=float(np.median(err.px)),
+        worst_px=float(err.px.max()), median_mm=float(np.median(err.mm)), median_deg=float(np.median(err.deg)),
+        drift_px_per_frame=slope, fps=len(motion) / float(np.median(times)), peak_mb=peak,
+    )
+
+
+def table(rows: list[BenchRow]) -> str:
+    """The rows as a Markdown table."""
+    head = ("| sequence | method | frames | median 2D [px] | worst 2D [px] | median 3D [mm] | median angle [deg] "
+            "| drift [px/frame] | fps | peak MB (first run, traced) |\n|---|---|---|---|---|---|---|---|---|---|\n")
+    body = "".join(
+        f"| {r.sequence} | {r.method} | {r.frames} | {r.median_px:.2f} | {r.worst_px:.2f} | {r.median_mm:.1f} | "
+        f"{r.median_deg:.1f} | {r.drift_px_per_frame:+.3f} | {r.fps:.1f} | {r.peak_mb:.1f} |\n"
+        for r in rows
+    )
+    return head + body

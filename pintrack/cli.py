@@ -1,0 +1,282 @@
+"""The ``pintrack`` command: subcommands that call the API; every error is one line and a non-zero exit."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from pintrack.body import Body
+from pintrack.errors import PintrackError
+from pintrack.io import VideoReader, check_writable, read_init, read_result, write_result
+from pintrack.tracker import FrameResult, Tracker, TrackerOptions
+
+EXIT_ERROR = 2
+EXIT_INTERRUPTED = 130
+
+
+def _progress(total: int | None, desc: str, enabled: bool = True):  # noqa: ANN202
+    from tqdm import tqdm
+
+    return tqdm(total=total or None, desc=desc, unit="frame", file=sys.stderr, disable=not enabled, leave=False)
+
+
+def _method(name: str) -> TrackerOptions:
+    return TrackerOptions.paper() if name == "paper" else TrackerOptions()
+
+
+def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dict[str, np.ndarray]:
+    return {
+        "q": np.array([r.q for r in results]),
+        "scale": np.array([r.scale_px_per_m for r in results]),
+        "residual": np.array([r.residual for r in results]),
+        "inlier_fraction": np.array([r.inlier_fraction for r in results]),
+        "n_pixels": np.array([r.n_pixels for r in results]),
+        "time_s": np.arange(len(results)) / fps,
+        "partial": np.array(partial),
+    }
+
+
+def cmd_track(args: argparse.Namespace) -> int:
+    """Track a video from an initial pose and write the result."""
+    body = Body.from_urdf(args.body)
+    pose = read_init(args.init, body)
+    check_writable(args.out)
+    video = VideoReader(args.video)
+    tracker = Tracker(body, pose, _method(args.method))
+    results: list[FrameResult] = []
+    live = None
+    if args.preview:
+        from pintrack.viz.live import LiveView
+
+        live = LiveView(body)
+        print(f"live preview at {live.url}", file=sys.stderr)
+    interrupted = False
+    bar = _progress(video.frame_count, "tracking", not args.quiet)
+    try:
+        for res in tracker.track(video):
+            results.append(res)
+            if live is not None:
+                live.show(res.q)
+            bar.update(1)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+    partial = interrupted or video.stopped_early
+    write_result(args.out, body, _result_arrays(results, partial, video.fps))
+    if interrupted:
+        print(f"pintrack: interrupted: wrote the {len(results)} frames tracked so far to {args.out} "
+              "(marked partial)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if video.stopped_early:
+        print(f"pintrack: warning: the video stopped decoding after frame {len(results) - 1} of "
+              f"{video.frame_count}; kept every pose up to there (marked partial)", file=sys.stderr)
+        return 1
+    print(f"tracked {len(results)} frames -> {args.out}", file=sys.stderr)
+    return 0
+
+
+def _motion(body: Body, spec: str, n_frames: int, speed: float):  # noqa: ANN202
+    from pintrack.synth.motion import taichi_motion
+
+    if spec == "taichi":
+        return taichi_motion(body, n_frames, speed=speed)
+    from pintrack.synth.bvh import read_bvh
+    from pintrack.synth.retarget import retarget
+
+    return retarget(body, read_bvh(spec), n_frames=n_frames, speed=speed, name=Path(spec).stem)
+
+
+def cmd_synth(args: argparse.Namespace) -> int:
+    """Render a ground-truth sequence."""
+    from pintrack.synth.render import RenderOptions
+    from pintrack.synth.sequence import write_sequence
+
+    body = Body.from_urdf(args.body)
+    motion = _motion(body, args.motion, args.frames, args.speed)
+    paths = write_sequence(args.out, body, motion, RenderOptions(width=args.width, height=args.height))
+    print(f"wrote {', '.join(str(p) for p in paths.values())}", file=sys.stderr)
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """Synthesise a Tai Chi-like sequence, track it, score it, write the overlay video and preview page."""
+    from pintrack.metrics import frame_errors
+    from pintrack.synth.motion import taichi_motion
+    from pintrack.synth.render import RenderOptions
+    from pintrack.synth.sequence import frames, write_sequence
+    from pintrack.viz.overlay import VideoWriter, draw_pose
+    from pintrack.viz.preview import write_page
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    body = Body.from_urdf(args.body)
+    motion = taichi_motion(body, args.frames)
+    render = RenderOptions()
+    print(f"rendering a {len(motion)}-frame Tai Chi-like performer (320x240, shading, moving background and "
+          "camera, noise, JPEG) ...", file=sys.stderr)
+    paths = write_sequence(out, body, motion, render)
+    tracker = Tracker(body, read_init(paths["init"], body))
+    results = []
+    bar = _progress(len(motion), "tracking")
+    t0 = time.perf_counter()
+    for res in tracker.track(VideoReader(paths["video"])):
+        results.append(res)
+        bar.update(1)
+    elapsed = time.perf_counter() - t0
+    bar.close()
+    write_result(out / "result.npz", body, _result_arrays(results, False, motion.fps))
+    q = np.array([r.q for r in results])
+    s = np.array([r.scale_px_per_m for r in results])
+    err = frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
+    with VideoWriter(out / "overlay.mp4", motion.fps, (render.width, render.height)) as writer:
+        for k, frame in enumerate(frames(body, motion, render)):
+            writer.write(draw_pose(frame, body, q[k], float(s[k])))
+    write_page(out / "preview.html", body, q, motion.fps)
+    print(f"tracked {len(results)} frames at {len(results) / elapsed:.1f} fps")
+    print(f"2D error of joint and part centres: median {np.median(err.px):.2f} px, worst {err.px.max():.2f} px")
+    print(f"root-relative 3D error: median {np.median(err.mm):.1f} mm; "
+          f"joint angles: median {np.median(err.deg):.1f} deg")
+    print(f"outputs in {out}/: video.mkv, init.json, truth.npz, result.npz, overlay.mp4, preview.html")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Run the benchmark and print (or write) its Markdown table."""
+    from pintrack.bench import METHODS, run_one, sequences, table
+    from pintrack.synth.render import RenderOptions
+
+    body = Body.from_urdf(args.body)
+    mocap = Path(args.mocap) if args.mocap else None
+    if mocap is not None and not mocap.is_dir():
+        print(f"pintrack: note: mocap folder {str(mocap)!r} not found; procedural motion only", file=sys.stderr)
+    rows = []
+    render = RenderOptions(width=args.width, height=args.height)
+    for motion in sequences(body, args.frames, mocap):
+        for method in METHODS:
+            row = run_one(body, motion, render, method, args.repeats)
+            print(f"{row.sequence:>10} {row.method:>18}: median {row.median_px:.2f} px, worst {row.worst_px:.2f} px, "
+                  f"{row.median_mm:.1f} mm, {row.fps:.1f} fps", file=sys.stderr)
+            rows.append(row)
+    text = table(rows)
+    if args.out:
+        Path(args.out).write_text(text)
+    print(text)
+    return 0
+
+
+def cmd_preview(args: argparse.Namespace) -> int:
+    """Write a self-contained page that plays a result, or serve the live viewer."""
+    from pintrack.viz.preview import serve, write_page
+
+    body = Body.from_urdf(args.body)
+    res = read_result(args.result)
+    fps = float(1.0 / np.median(np.diff(res["time_s"]))) if "time_s" in res and len(res["time_s"]) > 1 else 30.0
+    if args.html:
+        check_writable(args.html)
+        write_page(args.html, body, res["q"], fps)
+        print(f"wrote {args.html}", file=sys.stderr)
+        return 0
+    print(f"meshcat viewer at {serve(body, res['q'], fps)} (Ctrl-C to stop)")
+    try:
+        while True:
+            time.sleep(1)
+    except KeyboardInterrupt:
+        return 0
+
+
+def cmd_overlay(args: argparse.Namespace) -> int:
+    """Draw a result's outlines and skeleton on the frames of its video."""
+    from pintrack.viz.overlay import VideoWriter, draw_pose
+
+    body = Body.from_urdf(args.body)
+    res = read_result(args.result)
+    check_writable(args.out)
+    video = VideoReader(args.video)
+    with VideoWriter(args.out, video.fps, (video.width, video.height)) as writer:
+        for k, frame in enumerate(video):
+            if k >= len(res["q"]):
+                break
+            writer.write(draw_pose(frame, body, res["q"][k], float(res["scale"][k])))
+    print(f"wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand."""
+    p = argparse.ArgumentParser(prog="pintrack", description="Markerless monocular tracking of articulated motion.")
+    sub = p.add_subparsers(dest="command", required=True)
+    body_help = "body URDF (default: models/human28.urdf)"
+
+    t = sub.add_parser("track", help="track a video from an initial pose")
+    t.add_argument("video")
+    t.add_argument("--init", required=True, help="initial pose JSON {q, scale}")
+    t.add_argument("--out", required=True, help="result .npz")
+    t.add_argument("--body", default=None, help=body_help)
+    t.add_argument("--method", choices=["pintrack", "paper"], default="pintrack",
+                   help="pintrack (robust, coarse-to-fine, anchored) or the paper's single solve per frame")
+    t.add_argument("--preview", action="store_true", help="show the pose live in the meshcat viewer")
+    t.add_argument("--quiet", action="store_true", help="no progress bar")
+    t.set_defaults(func=cmd_track)
+
+    s = sub.add_parser("synth", help="render a synthetic performer with ground truth")
+    s.add_argument("--out", required=True, help="output folder")
+    s.add_argument("--motion", default="taichi", help="'taichi' (procedural) or a BVH file")
+    s.add_argument("--frames", type=int, default=120)
+    s.add_argument("--speed", type=float, default=1.0, help="time factor of the motion")
+    s.add_argument("--width", type=int, default=320)
+    s.add_argument("--height", type=int, default=240)
+    s.add_argument("--body", default=None, help=body_help)
+    s.set_defaults(func=cmd_synth)
+
+    d = sub.add_parser("demo", help="synthesise, track and score a Tai Chi-like sequence")
+    d.add_argument("--out", default="demo_out", help="output folder (default: demo_out)")
+    d.add_argument("--frames", type=int, default=120)
+    d.add_argument("--body", default=None, help=body_help)
+    d.set_defaults(func=cmd_demo)
+
+    b = sub.add_parser("bench", help="accuracy and speed on synthetic sequences, per method")
+    b.add_argument("--frames", type=int, default=90)
+    b.add_argument("--repeats", type=int, default=3, help="timing repeats (the median is reported)")
+    b.add_argument("--mocap", default=None, help="folder of BVH clips to retarget (e.g. ../shared/data/mocap)")
+    b.add_argument("--width", type=int, default=320)
+    b.add_argument("--height", type=int, default=240)
+    b.add_argument("--out", default=None, help="also write the Markdown table here")
+    b.add_argument("--body", default=None, help=body_help)
+    b.set_defaults(func=cmd_bench)
+
+    v = sub.add_parser("preview", help="play a result in meshcat (a self-contained page with --html)")
+    v.add_argument("result")
+    v.add_argument("--html", default=None, help="write this page instead of serving the live viewer")
+    v.add_argument("--body", default=None, help=body_help)
+    v.set_defaults(func=cmd_preview)
+
+    o = sub.add_parser("overlay", help="draw a result's outlines and skeleton on its video")
+    o.add_argument("video")
+    o.add_argument("result")
+    o.add_argument("--out", required=True, help="overlay video (.mp4)")
+    o.add_argument("--body", default=None, help=body_help)
+    o.set_defaults(func=cmd_overlay)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except PintrackError as exc:
+        print(f"pintrack: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    except KeyboardInterrupt:
+        print("pintrack: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

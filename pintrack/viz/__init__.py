@@ -1,0 +1,1 @@
+"""Viewers and video writing (the core never imports these)."""

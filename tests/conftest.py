@@ -1,0 +1,34 @@
+"""Shared small factories for the tests (fixed seeds, tiny sequences)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pintrack.body import Body
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+@pytest.fixture(scope="session")
+def body() -> Body:
+    return Body.from_urdf()
+
+
+def shared_or_skip(rel: str) -> Path:
+    path = SHARED / rel
+    if not path.exists():
+        pytest.skip(f"{path} is absent (../shared/data is not beside this checkout)")
+    return path
+
+
+def random_pose(body: Body, rng: np.random.Generator) -> np.ndarray:
+    from pintrack.synth.motion import root_orientation
+
+    q = body.neutral()
+    q[:3] = [rng.uniform(-0.1, 0.1), rng.uniform(0.0, 0.1), 3.0]
+    q[3:7] = root_orientation(rng.uniform(-0.6, 0.6), rng.uniform(-0.1, 0.1))
+    q[7:] = rng.uniform(body.lower, body.upper) * 0.5 + 0.25 * (body.lower + body.upper)
+    return q

@@ -1,0 +1,55 @@
+import numpy as np
+import pytest
+
+from pintrack.body import Body
+from pintrack.errors import BodyError, NameNotFoundError
+
+LINKS = ["torso", "head", "left_upper_arm", "left_forearm", "left_hand", "left_thigh", "left_calf",
+         "right_upper_arm", "right_forearm", "right_hand", "right_thigh", "right_calf"]
+
+
+def test_default_body_follows_conventions(body):
+    assert body.nq == 7 + 22 and body.model.nv == 28
+    assert sorted(p.name for p in body.parts) == sorted(LINKS)
+    spherical = sorted(g.name for g in body.groups if g.spherical)
+    assert spherical == ["left_hip", "left_shoulder", "right_hip", "right_shoulder"]
+    sizes = {g.name: len(g.joint_ids) for g in body.groups}
+    assert sizes["left_elbow"] == 2 and sizes["left_wrist"] == 2 and sizes["left_knee"] == 1
+    assert np.all(body.lower < body.upper)
+
+
+def test_default_body_is_about_170cm_upright(body):
+    centres, rots = body.part_poses(body.neutral())
+    half = [np.sqrt(((r * p.semi_axes**2) @ r.T)[2, 2]) for r, p in zip(rots, body.parts, strict=True)]
+    top = max(c[2] + h for c, h in zip(centres, half, strict=True))
+    bottom = min(c[2] - h for c, h in zip(centres, half, strict=True))
+    assert 1.6 < top - bottom < 1.8
+    # link frame origins are joint centres: the left shoulder is left (+y) and up (+z) of the torso origin
+    head = body.parts[body.part_index("left_upper_arm")]
+    assert head.centre[2] < 0
+
+
+def test_unknown_link_names_the_valid_ones(body):
+    with pytest.raises(NameNotFoundError, match=r"link 'torsoo' not in \[torso, head"):
+        body.part_index("torsoo")
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "b.urdf"
+    p.write_text(text)
+    return p
+
+
+def test_bad_urdfs_get_clear_errors(tmp_path):
+    with pytest.raises(BodyError, match="not found"):
+        Body.from_urdf(tmp_path / "missing.urdf")
+    with pytest.raises(BodyError, match="not valid XML"):
+        Body.from_urdf(_write(tmp_path, "<robot><link"))
+    prismatic = ('<robot name="r"><link name="a"><collision><geometry><sphere radius="0.1"/></geometry>'
+                 '</collision></link><link name="b"/><joint name="j" type="prismatic"><parent link="a"/>'
+                 '<child link="b"/><axis xyz="1 0 0"/><limit lower="0" upper="1" effort="1" velocity="1"/>'
+                 '</joint></robot>')
+    with pytest.raises(BodyError, match="prismatic"):
+        Body.from_urdf(_write(tmp_path, prismatic))
+    with pytest.raises(BodyError, match="no link with collision or visual geometry"):
+        Body.from_urdf(_write(tmp_path, '<robot name="r"><link name="a"/></robot>'))

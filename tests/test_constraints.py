@@ -1,0 +1,58 @@
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import random_pose
+
+from pintrack.camera import Camera
+from pintrack.constraints import constraint_rows, motion_model, pixel_flow
+from pintrack.pose import Pose, apply_step
+
+
+def test_pinocchio_world_jacobian_columns_match_finite_differences(body):
+    rng = np.random.default_rng(0)
+    model, data = body.model, body.model.createData()
+    q = random_pose(body, rng)
+    pin.computeJointJacobians(model, data, q)
+    part = body.parts[body.part_index("left_hand")]
+    p_local = part.centre
+    pin.forwardKinematics(model, data, q)
+    p0 = data.oMi[part.joint_id].act(p_local)
+    mm = motion_model(body, data, q, reparam=False)
+    k = body.part_index("left_hand")
+    for iv in range(6, model.nv):
+        dq = np.zeros(model.nv)
+        dq[iv] = 1e-6
+        pin.forwardKinematics(model, data, pin.integrate(model, q, dq))
+        fd = (data.oMi[part.joint_id].act(p_local) - p0) / 1e-6
+        pred = (mm.linear[iv] + np.cross(mm.angular[iv], p0)) * mm.active[k, iv]
+        assert np.allclose(fd, pred, atol=1e-5), body.model.names[iv - 4]
+
+
+@pytest.mark.parametrize("reparam", [True, False])
+def test_flow_of_a_small_motion_of_all_28_dof(body, reparam):
+    rng = np.random.default_rng(1)
+    data = body.model.createData()
+    q = random_pose(body, rng)
+    pose = Pose(q, 100.0)
+    part = np.repeat(np.arange(len(body.parts)), 8)
+    local = rng.normal(size=(len(part), 3)) * 0.05
+
+    def world(qq):
+        pin.forwardKinematics(body.model, data, qq)
+        return np.array([data.oMi[body.parts[k].joint_id].act(x) for k, x in zip(part, local, strict=False)])
+
+    p0 = world(q)
+    mm = motion_model(body, data, q, reparam)
+    cam = Camera(320, 240, 100.0)
+    flow = pixel_flow(mm, p0, part, 100.0, cam.centre)
+    theta = rng.normal(size=body.model.nv) * 2e-4
+    motion_model(body, data, q, reparam)
+    moved = apply_step(body, data, pose, theta, reparam)
+    true = Camera(320, 240, moved.scale_px_per_m).project(world(moved.q)) - cam.project(p0)
+    pred = flow @ theta
+    assert np.abs(true).max() > 0.01
+    assert np.abs(true - pred).max() < 1e-3 * np.abs(true).max() + 1e-6
+    # the rows of [A | B] are the gradient dotted with that flow
+    grad = rng.normal(size=(len(part), 2))
+    rows = constraint_rows(mm, p0, part, grad, 100.0)
+    assert np.allclose(rows, np.einsum("nc,ncj->nj", grad, flow))

@@ -1,0 +1,65 @@
+import json
+
+import numpy as np
+import pytest
+
+from pintrack.errors import InitError, ResultError, VideoError
+from pintrack.io import VideoReader, read_init, read_result, write_init, write_result
+from pintrack.pose import Pose
+
+
+def test_init_round_trip(body, tmp_path):
+    q = body.neutral()
+    q[7] = 0.3
+    write_init(tmp_path / "i.json", Pose(q, 123.0))
+    pose = read_init(tmp_path / "i.json", body)
+    assert np.allclose(pose.q, q) and pose.scale_px_per_m == 123.0
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("{", "not valid JSON"),
+        ('{"q": [1, 2]}', "must be an object with 'q' and 'scale'"),
+        ('{"q": [1, 2], "scale": 100}', "has 2 values, the body needs 29"),
+        ('{"q": "abc", "scale": 100}', "must be a list"),
+        ('{"q": [NaN], "scale": 100}', "must be finite"),
+        ("Q", "not valid JSON"),
+    ],
+)
+def test_bad_init_files(body, tmp_path, text, message):
+    p = tmp_path / "i.json"
+    p.write_text(text)
+    with pytest.raises(InitError, match=message):
+        read_init(p, body)
+
+
+def test_non_positive_scale_and_missing_init(body, tmp_path):
+    p = tmp_path / "i.json"
+    p.write_text(json.dumps({"q": list(body.neutral()), "scale": 0}))
+    with pytest.raises(InitError, match="positive"):
+        read_init(p, body)
+    with pytest.raises(InitError, match="not found"):
+        read_init(tmp_path / "none.json", body)
+
+
+def test_result_is_written_atomically_and_read_back(body, tmp_path):
+    out = tmp_path / "r.npz"
+    q = np.tile(body.neutral(), (3, 1))
+    write_result(out, body, {"q": q, "scale": np.ones(3)})
+    res = read_result(out)
+    assert res["q"].shape == (3, body.nq) and list(res["joint_names"]) == list(body.joint_names)
+    assert [p.name for p in tmp_path.iterdir()] == ["r.npz"]  # no temporary left behind
+    with pytest.raises(ResultError, match="does not exist"):
+        write_result(tmp_path / "no" / "r.npz", body, {"q": q, "scale": np.ones(3)})
+
+
+def test_bad_videos(tmp_path):
+    with pytest.raises(VideoError, match="not found"):
+        VideoReader(tmp_path / "v.mkv")
+    (tmp_path / "e.mkv").write_bytes(b"")
+    with pytest.raises(VideoError, match="empty"):
+        VideoReader(tmp_path / "e.mkv")
+    (tmp_path / "t.mkv").write_bytes(b"this is not a video" * 100)
+    with pytest.raises(VideoError, match="not a readable video"):
+        VideoReader(tmp_path / "t.mkv")

@@ -1,0 +1,33 @@
+import numpy as np
+from conftest import shared_or_skip
+
+from pintrack.synth.bvh import read_bvh
+from pintrack.synth.motion import taichi_motion
+from pintrack.synth.render import Renderer, RenderOptions
+from pintrack.synth.retarget import retarget
+
+
+def test_render_is_deterministic_and_shows_the_performer(body):
+    m = taichi_motion(body, 2)
+    a = Renderer(body, RenderOptions(seed=4)).render(m.q[0], m.scale[0], 0)
+    b = Renderer(body, RenderOptions(seed=4)).render(m.q[0], m.scale[0], 0)
+    assert a.shape == (240, 320, 3) and np.array_equal(a, b)
+    # the performer is about 170 px tall at 100 px/m: rows 40..220 hold it
+    plain = Renderer(body, RenderOptions(noise_sigma=0, jpeg_quality=0, texture_contrast=0))
+    diff = np.abs(plain.render(m.q[0], m.scale[0], 0).astype(int) - plain._background_at(0)[:, :, None]).sum(2)
+    rows = np.nonzero((diff > 30).sum(axis=1) > 2)[0]
+    assert 150 < rows.max() - rows.min() < 190
+
+
+def test_bvh_bone_lengths_are_constant():
+    bvh = read_bvh(shared_or_skip("mocap/131_02.bvh"))
+    i, j = bvh.index("LeftShoulder"), bvh.index("LeftElbow")
+    lengths = [np.linalg.norm(np.subtract(*bvh.global_transforms(f)[1][[i, j]])) for f in (1, 200, 400)]
+    assert np.allclose(lengths, lengths[0])
+
+
+def test_retargeted_limbs_point_like_the_clip(body):
+    bvh = read_bvh(shared_or_skip("mocap/131_03.bvh"))
+    m = retarget(body, bvh, n_frames=20)
+    assert m.q.shape == (20, body.nq) and np.all(np.isfinite(m.q))
+    assert np.all(m.q[:, 7:] >= body.lower - 1e-9) and np.all(m.q[:, 7:] <= body.upper + 1e-9)

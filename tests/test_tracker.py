@@ -1,0 +1,63 @@
+import numpy as np
+import pytest
+
+from pintrack.body import Body
+from pintrack.errors import InitError, VideoError
+from pintrack.metrics import frame_errors
+from pintrack.pose import Pose
+from pintrack.synth.motion import Motion, taichi_motion
+from pintrack.synth.render import RenderOptions
+from pintrack.synth.sequence import frames
+from pintrack.tracker import Tracker, TrackerOptions
+
+
+def _track(body: Body, motion: Motion, render: RenderOptions, options: TrackerOptions | None = None):
+    tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), options)
+    res = list(tracker.track(frames(body, motion, render)))
+    q = np.array([r.q for r in res])
+    s = np.array([r.scale_px_per_m for r in res])
+    return res, frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
+
+
+def test_one_frame_pair_recovers_a_known_small_motion(body):
+    m = taichi_motion(body, 40)
+    pair = Motion(q=m.q[[0, 2]], scale=m.scale[[0, 2]], fps=30, name="pair")  # a few pixels of motion
+    res, err = _track(body, pair, RenderOptions(noise_sigma=0, jpeg_quality=0))
+    static = frame_errors(body, pair.q, pair.scale, pair.q[[0, 0]], pair.scale[[0, 0]], (320, 240))
+    assert static.px[1] > 1.0
+    assert err.px[1] < 0.35 * static.px[1] and err.px[1] < 0.6
+    assert np.array_equal(res[0].q, pair.q[0])
+
+
+def test_short_sequence_under_full_conditions(body):
+    m = taichi_motion(body, 30)
+    _, err = _track(body, m, RenderOptions())
+    assert np.median(err.px) < 1.5 and err.px.max() < 3.0 and np.median(err.mm) < 40
+
+
+def test_tracking_through_the_shoulder_singularity(body):
+    n = 30
+    m = taichi_motion(body, n)
+    q = m.q.copy()
+    ia = 7 + body.joint_index("left_shoulder_abduction")
+    q[:, ia] = np.linspace(1.25, 1.85, n)  # through 90 degrees, the gimbal of flexion-abduction-rotation
+    q[:, 7 + body.joint_index("left_shoulder_flexion")] = 0.5
+    motion = Motion(q=q, scale=m.scale, fps=30, name="singular")
+    _, err = _track(body, motion, RenderOptions(noise_sigma=0, jpeg_quality=0))
+    assert err.px.max() < 3.0
+
+
+def test_bad_initial_pose_and_frame_size_are_refused(body):
+    q = body.neutral()
+    with pytest.raises(InitError, match="positive"):
+        Tracker(body, Pose(q, -1.0))
+    with pytest.raises(InitError, match="values"):
+        Tracker(body, Pose(q[:10], 100.0))
+    bad = q.copy()
+    bad[8] = np.nan
+    with pytest.raises(InitError, match="NaN"):
+        Tracker(body, Pose(bad, 100.0))
+    tr = Tracker(body, Pose(q, 100.0))
+    tr.step(np.zeros((240, 320, 3), np.uint8))
+    with pytest.raises(VideoError, match="began at 320x240"):
+        tr.step(np.zeros((200, 320, 3), np.uint8))
