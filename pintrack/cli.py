@@ -134,14 +134,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
     q = np.array([r.q for r in results])
     s = np.array([r.scale_px_per_m for r in results])
     err = frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
-    with VideoWriter(out / "overlay.mp4", motion.fps, (render.width, render.height)) as writer:
-        for k, frame in enumerate(frames(body, motion, render)):
-            writer.write(draw_pose(frame, body, q[k], float(s[k])))
-    write_page(out / "preview.html", body, q, motion.fps)
     print(f"tracked {len(results)} frames at {len(results) / elapsed:.1f} fps")
     print(f"2D error of joint and part centres: median {np.median(err.px):.2f} px, worst {err.px.max():.2f} px")
     print(f"root-relative 3D error: median {np.median(err.mm):.1f} mm; "
           f"joint angles: median {np.median(err.deg):.1f} deg")
+    with VideoWriter(out / "overlay.mp4", motion.fps, (render.width, render.height)) as writer:
+        for k, frame in enumerate(frames(body, motion, render)):
+            writer.write(draw_pose(frame, body, q[k], float(s[k])))
+    write_page(out / "preview.html", body, q, motion.fps)
     print(f"outputs in {out}/: video.mkv, init.json, truth.npz, result.npz, overlay.mp4, preview.html")
     return 0
 

@@ -132,6 +132,7 @@ def _atomic_write(path: Path, payload: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(payload)
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -151,7 +152,8 @@ def write_result(path: str | Path, body: Body, arrays: dict[str, NDArray[Any]]) 
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".npz", dir=p.parent if str(p.parent) else ".")
     os.close(fd)
     try:
-        np.savez(tmp, joint_names=np.array(body.joint_names, dtype=str), **arrays)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+        np.savez(tmp, joint_names=np.array(body.joint_names, dtype=str), **arrays)  # type: ignore[arg-type]
+        os.chmod(tmp, 0o644)
         os.replace(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -52,7 +52,9 @@ def write_page(path: str | Path, body: Body, q: NDArray[np.float64], fps: float 
     """
     vis = _scene(body, q, fps)
     html = vis.static_html()
-    vis.close() if hasattr(vis, "close") else None
+    proc = getattr(vis.window, "server_proc", None)  # the zmq server meshcat started for the export
+    if proc is not None:
+        proc.kill()
     out = Path(path)
     out.write_text(html)
     return out
