@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pintrack.body import Body
-from pintrack.viz.preview import _COLOURS, CAMERA_TO_VIEWER
+from pintrack.viz.preview import add_parts, part_matrices
 
 
 class LiveView:
@@ -15,16 +15,12 @@ class LiveView:
     def __init__(self, body: Body) -> None:
         """Start the viewer and add the body's ellipsoids."""
         import meshcat
-        import meshcat.geometry as mg
 
         self.body = body
         self._vis = meshcat.Visualizer()
         self._data = body.model.createData()
         self._offset: NDArray[np.float64] | None = None
-        for k, part in enumerate(body.parts):
-            self._vis["body"][f"{k:02d}_{part.name}"].set_object(
-                mg.Ellipsoid(list(map(float, part.semi_axes))), mg.MeshLambertMaterial(color=_COLOURS[part.side])
-            )
+        self._names = add_parts(self._vis, body)
 
     @property
     def url(self) -> str:
@@ -35,9 +31,5 @@ class LiveView:
         """Move the body to configuration q (nq,)."""
         if self._offset is None:
             self._offset = np.array(q[:3], dtype=np.float64)
-        centres, rots = self.body.part_poses(q, self._data)
-        for k, part in enumerate(self.body.parts):
-            mat = np.eye(4)
-            mat[:3, :3] = CAMERA_TO_VIEWER @ rots[k]
-            mat[:3, 3] = CAMERA_TO_VIEWER @ (centres[k] - self._offset)
-            self._vis["body"][f"{k:02d}_{part.name}"].set_transform(mat)
+        for name, mat in zip(self._names, part_matrices(self.body, q, self._offset, self._data), strict=True):
+            self._vis["body"][name].set_transform(mat)

@@ -14,29 +14,45 @@ CAMERA_TO_VIEWER = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]
 _COLOURS = {"left": 0x3A6FE0, "right": 0xE04A3A, "centre": 0xC8C0B0}
 
 
+def add_parts(vis: object, body: Body) -> list[str]:
+    """Add the body's colour-coded ellipsoids under ``body/`` of a meshcat visualizer; returns their names."""
+    import meshcat.geometry as mg
+
+    names = [f"{k:02d}_{part.name}" for k, part in enumerate(body.parts)]
+    for name, part in zip(names, body.parts, strict=True):
+        vis["body"][name].set_object(  # type: ignore[index]
+            mg.Ellipsoid(list(map(float, part.semi_axes))), mg.MeshLambertMaterial(color=_COLOURS[part.side])
+        )
+    return names
+
+
+def part_matrices(
+    body: Body, q: NDArray[np.float64], offset: NDArray[np.float64], data: object = None
+) -> NDArray[np.float64]:
+    """(P, 4, 4) float64 viewer-frame placements of every part at q, with ``offset`` (3,) [m] taken off."""
+    centres, rots = body.part_poses(q, data)  # type: ignore[arg-type]
+    mats = np.tile(np.eye(4), (len(body.parts), 1, 1))
+    mats[:, :3, :3] = CAMERA_TO_VIEWER @ rots
+    mats[:, :3, 3] = (centres - offset) @ CAMERA_TO_VIEWER.T
+    return mats
+
+
 def _scene(body: Body, q: NDArray[np.float64], fps: float, play: bool = True):  # noqa: ANN202
     import meshcat
-    import meshcat.geometry as mg
     from meshcat.animation import Animation
 
     vis = meshcat.Visualizer()
     vis.delete()
-    for k, part in enumerate(body.parts):
-        vis["body"][f"{k:02d}_{part.name}"].set_object(
-            mg.Ellipsoid(list(map(float, part.semi_axes))), mg.MeshLambertMaterial(color=_COLOURS[part.side])
-        )
+    names = add_parts(vis, body)
     vis["/Cameras/default/rotated/<object>"].set_property("position", [0.0, 0.3, 3.2])
-    offset = np.array([np.mean(q[:, 0]), np.mean(q[:, 1]), np.mean(q[:, 2])])
+    offset = q[:, :3].mean(axis=0)
     data = body.model.createData()
     anim = Animation(default_framerate=max(int(round(fps)), 1))
     for t in range(len(q)):
-        centres, rots = body.part_poses(q[t], data)
+        mats = part_matrices(body, q[t], offset, data)
         with anim.at_frame(vis, t) as frame:
-            for k, part in enumerate(body.parts):
-                mat = np.eye(4)
-                mat[:3, :3] = CAMERA_TO_VIEWER @ rots[k]
-                mat[:3, 3] = CAMERA_TO_VIEWER @ (centres[k] - offset)
-                frame["body"][f"{k:02d}_{part.name}"].set_transform(mat)
+            for name, mat in zip(names, mats, strict=True):
+                frame["body"][name].set_transform(mat)
     vis.set_animation(anim, play=play, repetitions=0)
     return vis
 
