@@ -82,7 +82,7 @@ def load_mesh_vertices(path: Path) -> NDArray[np.float64]:
         import trimesh  # yourdfpy's own dependency; only needed for non-OBJ meshes
 
         mesh = trimesh.load(str(path), force="mesh")
-        arr = np.asarray(mesh.vertices, dtype=np.float64)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+        arr = np.asarray(mesh.vertices, dtype=np.float64)  # type: ignore[attr-defined]  # trimesh is untyped
     if len(arr) < 4:
         raise BodyError(f"mesh file {str(path)!r} has fewer than 4 vertices")
     return arr

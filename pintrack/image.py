@@ -44,7 +44,7 @@ class Level:
         y = (uv[:, 1] - 0.5).astype(np.float32)
         inside = (x >= 0) & (y >= 0) & (x <= w - 1) & (y <= h - 1)
         out = cv2.remap(self.stack, x[:, None], y[:, None], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        return out.reshape(-1, 3), inside  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+        return np.asarray(out, dtype=np.float32).reshape(-1, 3), inside
 
 
 def to_grey(frame: NDArray[np.generic]) -> NDArray[np.float32]:
@@ -68,7 +68,7 @@ def pyramid(frame: NDArray[np.generic], levels: int, sigma: float = 0.8) -> list
     img = grey
     for k in range(levels):
         if k:
-            img = cv2.pyrDown(img)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+            img = np.asarray(cv2.pyrDown(img), dtype=np.float32)
         sm = cv2.GaussianBlur(img, (0, 0), sigma) if sigma > 0 else img
         ix = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8)
         iy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8)

@@ -45,7 +45,7 @@ class VideoReader:
             cap.release()
             raise VideoError(f"{str(self.path)!r} is not a readable video (no frame could be decoded)")
         self._cap = cap
-        self._first: NDArray[np.uint8] | None = first  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+        self._first: NDArray[np.uint8] | None = np.asarray(first, dtype=np.uint8)
         self.height, self.width = first.shape[:2]
         self.fps = float(cap.get(cv2.CAP_PROP_FPS) or 30.0) or 30.0
         self.frame_count = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
@@ -56,13 +56,13 @@ class VideoReader:
         """Yield (H, W, 3) uint8 BGR frames."""
         if self._first is None:
             raise VideoError(f"video {str(self.path)!r} can be read only once")
-        frame, self._first = self._first, None
+        frame: NDArray[np.uint8] | None = self._first
+        self._first = None
         while frame is not None:
             self.decoded += 1
             yield frame
-            ok, frame = self._cap.read()  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
-            if not ok:
-                frame = None  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+            ok, raw = self._cap.read()
+            frame = np.asarray(raw, dtype=np.uint8) if ok and raw is not None else None
         self._cap.release()
         self.stopped_early = 0 < self.frame_count and self.decoded < self.frame_count - 1
 

@@ -262,8 +262,8 @@ class Tracker:
                 break
             diag = np.diag(hess).copy()
             reg = lam * diag + 1e-6 * max(float(np.mean(diag)), 1e-9)
-            step = -np.linalg.solve(hess + np.diag(reg), grad)
-            trial = apply_step(self.body, self._data, pose, step, opts.reparam)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+            step = np.asarray(-np.linalg.solve(hess + np.diag(reg), grad), dtype=np.float64)
+            trial = apply_step(self.body, self._data, pose, step, opts.reparam)
             moved = self._moved_px(pose, trial, cam)
             if not opts.robust:  # the paper's plain solve: take the step as it comes
                 pose = trial

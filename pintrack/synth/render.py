@@ -114,13 +114,13 @@ class Renderer:
             else:
                 shade = np.ones(len(pts))
             img[sel] = (albedo * shade)[:, None] * self._tint[k][None, :]
-        img = cv2.resize(img, (o.width, o.height), interpolation=cv2.INTER_AREA)
+        small = np.asarray(cv2.resize(img, (o.width, o.height), interpolation=cv2.INTER_AREA), dtype=np.float32)
         if o.noise_sigma > 0:
-            img = img + self._noise.normal(0.0, o.noise_sigma, img.shape).astype(np.float32)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
-        out = np.clip(img, 0, 255).astype(np.uint8)
+            small += self._noise.normal(0.0, o.noise_sigma, small.shape).astype(np.float32)
+        out = np.clip(small, 0, 255).astype(np.uint8)
         if o.jpeg_quality > 0:
             ok, buf = cv2.imencode(".jpg", out, [cv2.IMWRITE_JPEG_QUALITY, int(o.jpeg_quality)])
-            out = cv2.imdecode(buf, cv2.IMREAD_COLOR)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+            out = np.asarray(cv2.imdecode(buf, cv2.IMREAD_COLOR), dtype=np.uint8)
         return out
 
     def _background_at(self, frame_index: int) -> NDArray[np.float32]:
@@ -131,8 +131,9 @@ class Renderer:
         x0 = (bw - o.width) / 2 + shift
         y0 = (bh - o.height) / 2 + 0.2 * o.height * np.sin(shift / 50.0)
         mat = np.array([[1.0, 0.0, x0], [0.0, 1.0, y0]], dtype=np.float32)
-        return cv2.warpAffine(self._background, mat, (o.width, o.height), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
-                              borderMode=cv2.BORDER_REFLECT)
+        out = cv2.warpAffine(self._background, mat, (o.width, o.height), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                             borderMode=cv2.BORDER_REFLECT)
+        return np.asarray(out, dtype=np.float32)
 
 
 def _tint(side: str) -> NDArray[np.float64]:

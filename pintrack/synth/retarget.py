@@ -79,8 +79,8 @@ def retarget(body: Body, bvh: Bvh, n_frames: int = 90, fps: float = 30.0, speed:
         _, pos = bvh.global_transforms(f)
         r_torso = _torso_frame(pos, bvh)
         targets = []
-        for _, _, _, b0, b1 in segs:  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
-            d = r_torso.T @ (pos[b1] - pos[b0])  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+        for *_, start, end in segs:
+            d = r_torso.T @ (pos[end] - pos[start])
             targets.append(d / max(np.linalg.norm(d), 1e-9))
         tgt = np.array(targets)
         base = body.neutral()

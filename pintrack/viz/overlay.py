@@ -62,7 +62,8 @@ class VideoWriter:
         """
         self.path = Path(path)
         fourcc = "FFV1" if self.path.suffix.lower() == ".mkv" else "mp4v"
-        self._w = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*fourcc), float(fps), size)  # type: ignore[misc,assignment,return-value,attr-defined,arg-type,call-overload]
+        code = cv2.VideoWriter_fourcc(*fourcc)  # type: ignore[attr-defined]  # missing from OpenCV's stubs
+        self._w = cv2.VideoWriter(str(self.path), code, float(fps), size)
         if not self._w.isOpened():
             raise ResultError(f"cannot write video {str(self.path)!r}")
 
