@@ -43,6 +43,12 @@ class TrackerOptions:
         damping: Levenberg-Marquardt damping, relative to the diagonal of the normal matrix.
         min_facing: template pixels whose surface normal faces the camera less than this are left out.
         tolerance_px: a level stops iterating when no part moves more than this [level px].
+        margin: template pixels within this many pixels of a silhouette or occlusion boundary are left
+            out at full resolution (halved per coarser level, at least 1).
+        prior_pixels: weight of the step prior: each part's centre and ends resist moving as much as this
+            many template pixels of gradient 10 grey/px would (steadies parts the image barely sees).
+        min_evidence: a joint parameter whose parts have less than this many (weighted) template pixels at
+            full resolution (a quarter of it per coarser level) is held for the step.
     """
 
     levels: int = 2
@@ -346,7 +352,7 @@ class Tracker:
         return cost, hess, grad, stats, cam
 
     def _prior(self, motion: MotionModel, cam: Camera) -> NDArray[np.float64]:
-        """Normal matrix of the temporal prior: pixel motion of each part's centre and ends, squared."""
+        """Normal matrix of the step prior: pixel motion of each part's centre and ends, squared."""
         pts = _world_points(self.body, self._data, self._anchors)
         flow = pixel_flow(motion, pts, self._anchors.part, cam.scale_px_per_m, cam.centre)
         jf = flow.reshape(-1, flow.shape[2])

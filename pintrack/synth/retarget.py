@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
+from scipy.ndimage import gaussian_filter1d
 from scipy.optimize import least_squares
 
 from pintrack.body import Body
@@ -72,11 +73,18 @@ def retarget(body: Body, bvh: Bvh, n_frames: int = 90, fps: float = 30.0, speed:
         raise BodyError(f"the BVH clip has {len(frames)} frames at this speed, {n_frames} asked")
     q = np.tile(body.neutral(), (len(frames), 1))
     rot0 = None
-    prev = body.neutral()[7:]
+    # start slightly bent: the straight neutral pose is a stationary point of the direction residuals
+    # (and sits on the elbow and knee bounds), where the solver stops at once
+    prev = np.clip(body.neutral()[7:] + 0.1, body.lower, body.upper)
     hips = np.empty((len(frames), 3))
     torso = np.empty((len(frames), 3, 3))
+    # CMU's short hand segments jitter (the wrist-to-fingers direction swings tens of degrees between
+    # frames); a 25 ms Gaussian on the clip's joint positions keeps the performer's motion physical
+    span = np.arange(1, min(frames[-1] + 4 * step, bvh.motion.shape[0]))
+    positions = gaussian_filter1d(np.array([bvh.global_transforms(int(f))[1] for f in span]),
+                                  sigma=0.025 / bvh.frame_time, axis=0, mode="nearest")
     for t, f in enumerate(frames):
-        _, pos = bvh.global_transforms(f)
+        pos = positions[f - 1]
         r_torso = _torso_frame(pos, bvh)
         targets = []
         for *_, start, end in segs:
@@ -94,10 +102,11 @@ def retarget(body: Body, bvh: Bvh, n_frames: int = 90, fps: float = 30.0, speed:
             for k, (jid, fid, off, _, _) in enumerate(segs):
                 d = data.oMf[fid].act(off) - data.oMi[jid].translation
                 out.append(d / max(np.linalg.norm(d), 1e-9) - tgt[k])
-            return np.concatenate(out + [0.05 * a, 0.1 * (a - prev)])
+            return np.concatenate(out + [0.05 * a, 0.3 * (a - prev)])
 
         lo, hi = body.lower, np.maximum(body.upper, body.lower + 1e-9)
-        sol = least_squares(resid, np.clip(prev, lo, hi), bounds=(lo, hi), xtol=1e-8, max_nfev=200)
+        inner = np.minimum(1e-3, (hi - lo) / 4)
+        sol = least_squares(resid, np.clip(prev, lo + inner, hi - inner), bounds=(lo, hi), xtol=1e-8, max_nfev=200)
         prev = sol.x
         q[t, 7:] = sol.x
         hips[t] = 0.5 * (pos[bvh.index("LeftHip")] + pos[bvh.index("RightHip")]) * CMU_UNIT_M
