@@ -111,6 +111,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from pintrack.synth.render import RenderOptions
     from pintrack.synth.sequence import frames, write_sequence
     from pintrack.viz.overlay import VideoWriter, draw_pose
+    from pintrack.viz.plot import plot_angles
     from pintrack.viz.preview import write_page
 
     out = Path(args.out)
@@ -142,7 +143,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
         for k, frame in enumerate(frames(body, motion, render)):
             writer.write(draw_pose(frame, body, q[k], float(s[k])))
     write_page(out / "preview.html", body, q, motion.fps)
-    print(f"outputs in {out}/: video.mkv, init.json, truth.npz, result.npz, overlay.mp4, preview.html")
+    plot_angles(out / "angles.png", body, _result_arrays(results, False, motion.fps), motion.fps)
+    print(f"outputs in {out}/: video.mkv, init.json, truth.npz, result.npz, overlay.mp4, preview.html, angles.png")
     return 0
 
 
@@ -176,7 +178,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
     body = Body.from_urdf(args.body)
     res = read_result(args.result)
-    fps = float(1.0 / np.median(np.diff(res["time_s"]))) if "time_s" in res and len(res["time_s"]) > 1 else 30.0
+    fps = _result_fps(res)
     if args.html:
         check_writable(args.html)
         write_page(args.html, body, res["q"], fps)
@@ -203,6 +205,38 @@ def cmd_overlay(args: argparse.Namespace) -> int:
             if k >= len(res["q"]):
                 break
             writer.write(draw_pose(frame, body, res["q"][k], float(res["scale"][k])))
+    print(f"wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def _result_fps(res: dict[str, np.ndarray]) -> float:
+    if "time_s" in res and len(res["time_s"]) > 1:
+        return float(1.0 / np.median(np.diff(res["time_s"])))
+    return 30.0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """Write a result as CSV, JSON or BVH."""
+    from pintrack.export import export
+
+    body = Body.from_urdf(args.body)
+    res = read_result(args.result)
+    text = export(body, res, args.format, _result_fps(res))
+    out = args.out or str(Path(args.result).with_suffix(f".{args.format}"))
+    check_writable(out)
+    Path(out).write_text(text)
+    print(f"wrote {out}", file=sys.stderr)
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    """Write a joint-angle plot (PNG) of a result."""
+    from pintrack.viz.plot import plot_angles
+
+    body = Body.from_urdf(args.body)
+    res = read_result(args.result)
+    check_writable(args.out)
+    plot_angles(args.out, body, res, _result_fps(res))
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
 
@@ -262,6 +296,19 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--out", required=True, help="overlay video (.mp4)")
     o.add_argument("--body", default=None, help=body_help)
     o.set_defaults(func=cmd_overlay)
+
+    e = sub.add_parser("export", help="write a result as CSV (angles in degrees), JSON or BVH")
+    e.add_argument("result")
+    e.add_argument("--format", required=True, choices=["csv", "json", "bvh"])
+    e.add_argument("--out", default=None, help="output file (default: the result's name with the format's suffix)")
+    e.add_argument("--body", default=None, help=body_help)
+    e.set_defaults(func=cmd_export)
+
+    g = sub.add_parser("plot", help="write a joint-angle plot (PNG) of a result")
+    g.add_argument("result")
+    g.add_argument("--out", required=True, help="the .png to write")
+    g.add_argument("--body", default=None, help=body_help)
+    g.set_defaults(func=cmd_plot)
     return p
 
 

@@ -57,3 +57,16 @@ def test_a_failed_run_keeps_an_earlier_result(sequence, tmp_path):
     assert _run("track", str(sequence / "video.mkv"), "--init", str(tmp_path / "bad.json"), "--out",
                 str(out)).returncode != 0
     assert out.read_bytes() == b"earlier"
+
+
+def test_export_plot_and_overlay_commands(sequence, tmp_path):
+    truth = str(sequence / "truth.npz")
+    for fmt in ("csv", "json", "bvh"):
+        out = tmp_path / f"m.{fmt}"
+        assert main(["export", truth, "--format", fmt, "--out", str(out)]) == 0
+        assert out.stat().st_size > 1000
+    assert main(["plot", truth, "--out", str(tmp_path / "a.png")]) == 0
+    assert main(["overlay", str(sequence / "video.mkv"), truth, "--out", str(tmp_path / "o.mp4")]) == 0
+    assert (tmp_path / "o.mp4").stat().st_size > 10000
+    proc = _run("export", truth, "--format", "fbx")
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr

@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pintrack.body import Body
-from pintrack.viz.preview import add_parts, part_matrices
+from pintrack.viz.preview import add_parts, look_at, part_matrices
 
 
 class LiveView:
@@ -21,6 +21,7 @@ class LiveView:
         self._data = body.model.createData()
         self._offset: NDArray[np.float64] | None = None
         self._names = add_parts(self._vis, body)
+        look_at(self._vis)
 
     @property
     def url(self) -> str:

@@ -11,6 +11,7 @@ from pintrack.body import Body
 
 # camera frame (x right, y down, z forward) to the viewer's world (z up, y away from the viewer)
 CAMERA_TO_VIEWER = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+ROOT_HEIGHT_M = 0.9  # the root is shown this high above the viewer's ground grid (hips of a standing adult)
 _COLOURS = {"left": 0x3A6FE0, "right": 0xE04A3A, "centre": 0xC8C0B0}
 
 
@@ -33,8 +34,16 @@ def part_matrices(
     centres, rots = body.part_poses(q, data)  # type: ignore[arg-type]
     mats = np.tile(np.eye(4), (len(body.parts), 1, 1))
     mats[:, :3, :3] = CAMERA_TO_VIEWER @ rots
-    mats[:, :3, 3] = (centres - offset) @ CAMERA_TO_VIEWER.T
+    mats[:, :3, 3] = (centres - offset) @ CAMERA_TO_VIEWER.T + [0.0, 0.0, ROOT_HEIGHT_M]
     return mats
+
+
+def look_at(vis: object) -> None:
+    """Aim meshcat's camera at a standing body from the front, as the video's camera sees it."""
+    import meshcat.transformations as tf
+
+    vis["/Cameras/default"].set_transform(tf.translation_matrix([0.0, 0.0, ROOT_HEIGHT_M]))  # type: ignore[index]
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [0.0, 0.1, 3.8])  # type: ignore[index]
 
 
 def _scene(body: Body, q: NDArray[np.float64], fps: float, play: bool = True):  # noqa: ANN202
@@ -44,7 +53,7 @@ def _scene(body: Body, q: NDArray[np.float64], fps: float, play: bool = True):  
     vis = meshcat.Visualizer()
     vis.delete()
     names = add_parts(vis, body)
-    vis["/Cameras/default/rotated/<object>"].set_property("position", [0.0, 0.3, 3.2])
+    look_at(vis)
     offset = q[:, :3].mean(axis=0)
     data = body.model.createData()
     anim = Animation(default_framerate=max(int(round(fps)), 1))
