@@ -15,9 +15,8 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from pintrack.errors import BodyError, NameNotFoundError
-from pintrack.geometry import Ellipsoid, ellipsoid_from_geometry
+from pintrack.geometry import ellipsoid_from_geometry
 
-_REVOLUTE = {"revolute"}
 _UNSUPPORTED = {"prismatic", "planar", "floating"}
 
 
@@ -234,12 +233,15 @@ def _load_parts(model: pin.Model, path: Path) -> tuple[Part, ...]:
             continue
         frame = model.frames[model.getFrameId(link.name)]
         jMl = frame.placement.homogeneous
-        for k, g in enumerate(geoms):
+        for g in geoms:
             if g.geometry is None:
                 continue
             origin = np.eye(4) if g.origin is None else np.asarray(g.origin, dtype=np.float64)
-            ell: Ellipsoid = ellipsoid_from_geometry(g.geometry, origin, path.parent)
-            name = link.name if k == 0 else f"{link.name}#{k}"
+            ell = ellipsoid_from_geometry(g.geometry, origin, path.parent)
+            if ell is None:
+                continue
+            same = sum(p.name.split("#")[0] == link.name for p in parts)
+            name = link.name if same == 0 else f"{link.name}#{same}"
             parts.append(
                 Part(
                     name=name,
@@ -275,6 +277,8 @@ def _common_prefix(names: list[str]) -> str:
     for n in names[1:]:
         while not n.startswith(pre):
             pre = pre[:-1]
+    if not pre.endswith("_") and "_" in pre:  # "jL5S1_rotx", "jL5S1_roty" -> "jL5S1", not "jL5S1_rot"
+        pre = pre.rsplit("_", 1)[0]
     return pre.rstrip("_") or names[0]
 
 

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -56,19 +58,29 @@ def cmd_track(args: argparse.Namespace) -> int:
         live = LiveView(body)
         print(f"live preview at {live.url}", file=sys.stderr)
     interrupted = False
-    bar = _progress(video.frame_count, "tracking", not args.quiet)
+    failure: PintrackError | None = None
+    bar = None  # started once frame 0 is accepted, so that a refused initial pose prints one line only
     try:
         for res in tracker.track(video):
             results.append(res)
             if live is not None:
                 live.show(res.q)
+            if bar is None:
+                bar = _progress(video.frame_count, "tracking", not args.quiet)
             bar.update(1)
     except KeyboardInterrupt:
         interrupted = True
+    except PintrackError as exc:  # a bad frame mid-stream: keep what came before it
+        if not results:
+            raise
+        failure = exc
     finally:
-        bar.close()
-    partial = interrupted or video.stopped_early
+        if bar is not None:
+            bar.close()
+    partial = interrupted or video.stopped_early or failure is not None
     write_result(args.out, body, _result_arrays(results, partial, video.fps))
+    if failure is not None:
+        raise type(failure)(f"{failure}; kept the {len(results)} frames before it in {args.out} (marked partial)")
     if interrupted:
         print(f"pintrack: interrupted: wrote the {len(results)} frames tracked so far to {args.out} "
               "(marked partial)", file=sys.stderr)
@@ -314,6 +326,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
+    # Ctrl-C must reach us as KeyboardInterrupt (and keep the frames tracked so far) even when started
+    # from a shell or service that set SIGINT to be ignored
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))

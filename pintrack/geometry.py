@@ -88,8 +88,11 @@ def load_mesh_vertices(path: Path) -> NDArray[np.float64]:
     return arr
 
 
-def ellipsoid_from_geometry(geometry: object, origin: NDArray[np.float64], base_dir: Path) -> Ellipsoid:
+def ellipsoid_from_geometry(geometry: object, origin: NDArray[np.float64], base_dir: Path) -> Ellipsoid | None:
     """The ellipsoid of one URDF geometry element, in its link frame.
+
+    A geometry of size zero in every direction (a placeholder, as on the zero-mass "fake" links some
+    generators emit between revolutes) is no body part: None.
 
     Args:
         geometry: a yourdfpy ``Geometry`` (sphere, box, cylinder or mesh).
@@ -97,10 +100,10 @@ def ellipsoid_from_geometry(geometry: object, origin: NDArray[np.float64], base_
         base_dir: folder against which relative mesh paths resolve.
 
     Returns:
-        The ellipsoid in the link frame.
+        The ellipsoid in the link frame, or None for a zero-size placeholder.
 
     Raises:
-        BodyError: an empty geometry, a non-positive size, or an unreadable mesh.
+        BodyError: an empty geometry, a negative, partly zero or non-finite size, or an unreadable mesh.
     """
     centre = np.zeros(3)
     rot = np.eye(3)
@@ -127,6 +130,8 @@ def ellipsoid_from_geometry(geometry: object, origin: NDArray[np.float64], base_
             centre, rot, semi = ellipsoid_from_vertices(verts * scale)
     else:
         raise BodyError("a geometry element has no sphere, box, cylinder or mesh")
+    if np.all(np.isfinite(semi)) and np.all(semi == 0):
+        return None
     if not np.all(np.isfinite(semi)) or np.any(semi <= 0):
         raise BodyError(f"geometry has a non-positive or non-finite size {semi.tolist()}")
     origin = np.asarray(origin, dtype=np.float64)

@@ -18,6 +18,10 @@ from pintrack.body import Body
 from pintrack.errors import InitError, ResultError, VideoError
 from pintrack.pose import Pose
 
+# FFmpeg's own log lines ("File ended prematurely") would break the one-line error contract; our
+# messages say what went wrong. Read when OpenCV first opens a video, so setting it here is in time.
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+
 
 class VideoReader:
     """Frames of a video file, decoded one at a time (memory does not grow with length).

@@ -190,6 +190,7 @@ class Tracker:
         pyr = pyramid(arr, opts.levels)
         self._index += 1
         if self._prev is None:
+            self._check_in_view(pyr[0])
             self._prev = pyr
             if opts.keyframe_weight > 0:
                 self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(opts.levels)]
@@ -204,6 +205,16 @@ class Tracker:
         self.pose = pose
         self._prev = pyr
         return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, *stats)
+
+    def _check_in_view(self, img: Level) -> None:
+        """Refuse an initial pose that shows no part of the body in the first frame."""
+        cam = self._camera(0, self.pose)
+        centres, rots = self.body.part_poses(self.pose.q, self._data)
+        ras = rasterize(cam, centres, rots, np.array([p.semi_axes for p in self.body.parts]))
+        if not np.any(ras.part_id >= 0):
+            h, w = img.shape
+            raise InitError(f"the initial pose puts the whole body outside the {w}x{h} image (root at "
+                            f"{np.round(self.pose.q[:2], 3).tolist()} m, scale {self.pose.scale_px_per_m:g} px/m)")
 
     # ----------------------------------------------------------------------------------------------
     def _camera(self, level: int, pose: Pose) -> Camera:

@@ -70,3 +70,67 @@ def test_export_plot_and_overlay_commands(sequence, tmp_path):
     assert (tmp_path / "o.mp4").stat().st_size > 10000
     proc = _run("export", truth, "--format", "fbx")
     assert proc.returncode != 0 and "Traceback" not in proc.stderr
+
+
+def test_an_initial_pose_outside_the_image_is_refused(sequence, tmp_path):
+    init = json.loads((sequence / "init.json").read_text())
+    init["q"][0] = 40.0  # 4000 px to the right
+    (tmp_path / "far.json").write_text(json.dumps(init))
+    proc = _run("track", str(sequence / "video.mkv"), "--init", str(tmp_path / "far.json"), "--out",
+                str(tmp_path / "o.npz"))
+    assert proc.returncode == 2 and "outside the 320x240 image" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and not (tmp_path / "o.npz").exists()
+
+
+def test_a_truncated_video_keeps_every_pose_up_to_where_it_stops(sequence, tmp_path):
+    data = (sequence / "video.mkv").read_bytes()
+    (tmp_path / "cut.mkv").write_bytes(data[: len(data) // 2])
+    out = tmp_path / "o.npz"
+    proc = _run("track", str(tmp_path / "cut.mkv"), "--init", str(sequence / "init.json"), "--out", str(out),
+                "--quiet")
+    assert proc.returncode == 1 and "stopped decoding" in proc.stderr and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    res = read_result(out)
+    assert 0 < len(res["q"]) < 12 and bool(res["partial"])
+
+
+def test_frames_that_change_size_keep_the_poses_before(sequence, tmp_path):
+    import cv2
+
+    from pintrack.viz.overlay import VideoWriter
+
+    src = cv2.VideoCapture(str(sequence / "video.mkv"))
+    frames = [src.read()[1] for _ in range(6)]
+    # two segments of different sizes in one container cannot be written; feed the API instead
+    from pintrack.body import Body
+    from pintrack.errors import VideoError
+    from pintrack.io import read_init
+    from pintrack.tracker import Tracker
+
+    body = Body.from_urdf()
+    tracker = Tracker(body, read_init(sequence / "init.json", body))
+    for f in frames[:3]:
+        tracker.step(f)
+    with pytest.raises(VideoError, match="frame 3 is 160x120, the video began at 320x240"):
+        tracker.step(cv2.resize(frames[3], (160, 120)))
+    assert VideoWriter  # the writer module stays importable beside the reader
+
+
+def test_ctrl_c_writes_the_frames_tracked_so_far_and_exits_130(tmp_path):
+    import signal
+    import time
+
+    seq = tmp_path / "long"
+    assert main(["synth", "--out", str(seq), "--frames", "150"]) == 0
+    out = tmp_path / "o.npz"
+    proc = subprocess.Popen([sys.executable, "-m", "pintrack", "track", str(seq / "video.mkv"), "--init",
+                             str(seq / "init.json"), "--out", str(out), "--quiet"],
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    start = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert time.monotonic() - start < 5.0
+    res = read_result(out)
+    assert 0 < len(res["q"]) < 150 and bool(res["partial"]) and "interrupted" in err

@@ -44,13 +44,24 @@ def root_orientation(yaw: float, pitch: float = 0.0, roll: float = 0.0) -> NDArr
     return matrix_to_quat_xyzw(r)
 
 
+def _standing_height(body: Body) -> float:
+    """Camera-frame y of the root that centres the upright neutral body vertically [m]."""
+    centres, rots = body.part_poses(body.neutral())
+    half = np.array([np.sqrt(((r * p.semi_axes**2) @ r.T)[2, 2]) for r, p in zip(rots, body.parts, strict=True)])
+    top, bottom = np.max(centres[:, 2] + half), np.min(centres[:, 2] - half)
+    return float((top + bottom) / 2)  # body z up is camera -y: the middle lands on the image centre
+
+
 def taichi_motion(
     body: Body, n_frames: int = 120, fps: float = 30.0, scale_px_per_m: float = 100.0, speed: float = 1.0,
 ) -> Motion:
     """Slow, large 3D arm and torso rotations in the manner of Tai Chi, with camera pan and depth change.
 
     The left arm passes through 90 degrees of abduction (the shoulder's gimbal singularity) around t = 2 s.
-    Joints missing from the body are skipped, so any body with some of these names moves.
+    Joints of the default body are scripted by name; any other joint (another body's) sways smoothly
+    about a point a quarter of the way from rest to mid-range, by a quarter of its range (at most 0.5 rad)
+    either way, with a phase and period drawn from a fixed seed. The body stands centred in the image,
+    whatever its proportions.
 
     Args:
         body: the body (joint names of the default body are used where present).
@@ -75,9 +86,16 @@ def taichi_motion(
         angles[f"{side}_hip_rotation"] = 0.15 * np.sin(w * t * 0.5 + ph)
         angles[f"{side}_knee_flexion"] = 0.45 + 0.2 * np.sin(w * t + ph + 0.5)
     q = np.tile(body.neutral(), (n_frames, 1))
-    for name, val in angles.items():
-        if name in body.joint_names:
-            q[:, 7 + body.joint_index(name)] = val
+    rng = np.random.default_rng(7)
+    for i, name in enumerate(body.joint_names):
+        lo, hi = body.lower[i], body.upper[i]
+        if name in angles:
+            q[:, 7 + i] = angles[name]
+            continue
+        rest = np.clip(0.0, lo, hi)
+        centre = rest + 0.25 * (0.5 * (lo + hi) - rest)  # a little way from rest towards mid-range
+        amp = min(0.25 * (hi - lo), 0.5)
+        q[:, 7 + i] = centre + amp * np.sin(w * t * rng.uniform(0.5, 1.2) + rng.uniform(0, 2 * np.pi))
     q[:, 7:] = np.clip(q[:, 7:], body.lower, body.upper)
     yaw = 0.35 + 0.5 * np.sin(w * t * 0.6)
     pitch = 0.08 * np.sin(w * t * 0.9)
@@ -86,7 +104,7 @@ def taichi_motion(
         q[k, 3:7] = root_orientation(yaw[k], pitch[k], roll[k])
     pan = 0.25 * np.sin(w * t * 0.35)  # camera pan: the whole scene slides in the camera frame
     q[:, 0] = 0.12 * np.sin(w * t * 0.5) + pan
-    q[:, 1] = 0.05 + 0.03 * (angles["left_knee_flexion"] - 0.45)
+    q[:, 1] = _standing_height(body) + 0.03 * (angles["left_knee_flexion"] - 0.45)
     q[:, 2] = 3.0
     scale = scale_px_per_m * (1.0 + 0.06 * np.sin(w * t * 0.4))
     return Motion(q=q, scale=scale, fps=fps, name="taichi")
