@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from pintrack.errors import BodyError, NameNotFoundError
 from pintrack.geometry import ellipsoid_from_geometry
 
+CONTINUOUS_LIMIT = 4 * np.pi  # [rad] the limits a continuous joint is given (q holds plain angles)
 _UNSUPPORTED = {"prismatic", "planar", "floating"}
 
 
@@ -188,18 +189,28 @@ def _load_model(path: Path) -> tuple[pin.Model, ET.Element]:
         raise BodyError(f"body URDF {str(path)!r} is not valid XML: {exc}") from None
     if root.tag != "robot":
         raise BodyError(f"body URDF {str(path)!r} has no <robot> element")
-    for joint in root.iter("joint"):
+    continuous = False
+    for joint in root.findall("joint"):
         kind = joint.get("type", "")
         if kind in _UNSUPPORTED:
             raise BodyError(
                 f"joint {joint.get('name')!r} is {kind}: only revolute, continuous and fixed joints are tracked"
             )
         if kind == "continuous":
-            raise BodyError(
-                f"joint {joint.get('name')!r} is continuous: give it revolute limits (q holds plain angles)"
-            )
+            # Pinocchio gives a continuous joint two coordinates (cos, sin); q holds plain angles, so it
+            # becomes a revolute with limits wide enough never to bind
+            continuous = True
+            joint.set("type", "revolute")
+            limit = joint.find("limit")
+            if limit is None:
+                limit = ET.SubElement(joint, "limit", effort="0", velocity="0")
+            limit.set("lower", str(-CONTINUOUS_LIMIT))
+            limit.set("upper", str(CONTINUOUS_LIMIT))
     try:
-        model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+        if continuous:
+            model = pin.buildModelFromXML(ET.tostring(root, encoding="unicode"), pin.JointModelFreeFlyer())
+        else:
+            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
     except Exception as exc:  # Pinocchio raises bare RuntimeError/ValueError on malformed URDFs
         raise BodyError(f"body URDF {str(path)!r} cannot be loaded: {str(exc).splitlines()[0]}") from None
     if model.nq != model.nv + 1:
