@@ -93,3 +93,53 @@ def table(rows: list[BenchRow]) -> str:
         for r in rows
     )
     return head + body
+
+
+def memory_profile(n_frames: int, workdir: Path, sample_s: float = 0.5) -> dict[str, float]:
+    """Peak and sampled resident memory of ``pintrack track`` on an ``n_frames`` video (a subprocess).
+
+    The video is the procedural motion played forwards and backwards (so it stays continuous) and written
+    as MPEG-4; the tracker's resident set is read from /proc while it runs.
+
+    Returns:
+        frames, peak_mb, and rss_mb at 10 %, 50 % and 100 % of the run's duration.
+    """
+    import json
+    import subprocess
+    import sys
+
+    from pintrack.io import write_init
+    from pintrack.viz.overlay import VideoWriter
+
+    body = Body.from_urdf()
+    motion = taichi_motion(body, 150)
+    clip = list(frames(body, motion, RenderOptions()))
+    cycle = clip + clip[-2:0:-1]
+    video, init, out = workdir / "long.mp4", workdir / "init.json", workdir / "long.npz"
+    with VideoWriter(video, 30.0, (320, 240)) as writer:
+        for k in range(n_frames):
+            writer.write(cycle[k % len(cycle)])
+    write_init(init, Pose(motion.q[0], float(motion.scale[0])))
+    proc = subprocess.Popen([sys.executable, "-m", "pintrack", "track", str(video), "--init", str(init),
+                             "--out", str(out), "--quiet"])
+    samples: list[tuple[float, float]] = []
+    t0 = time.perf_counter()
+    while proc.poll() is None:
+        try:
+            status = Path(f"/proc/{proc.pid}/status").read_text()
+            rss = next(int(ln.split()[1]) for ln in status.splitlines() if ln.startswith("VmRSS")) / 1024
+            samples.append((time.perf_counter() - t0, rss))
+        except (FileNotFoundError, StopIteration, ProcessLookupError):
+            pass
+        time.sleep(sample_s)
+    if proc.returncode != 0 or not samples:
+        raise RuntimeError(f"tracking the long video failed (exit {proc.returncode})")
+    total = samples[-1][0]
+
+    def at(frac: float) -> float:
+        return next(r for t, r in samples if t >= frac * total)
+
+    result = {"frames": float(n_frames), "seconds": total, "peak_mb": max(r for _, r in samples),
+              "rss_10pct_mb": at(0.1), "rss_50pct_mb": at(0.5), "rss_100pct_mb": samples[-1][1]}
+    (workdir / "memory.json").write_text(json.dumps(result, indent=1))
+    return result

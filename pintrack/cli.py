@@ -165,6 +165,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from pintrack.bench import METHODS, run_one, sequences, table
     from pintrack.synth.render import RenderOptions
 
+    if args.memory:
+        import tempfile
+
+        from pintrack.bench import memory_profile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            mem = memory_profile(args.memory, Path(tmp))
+        print(f"| frames | seconds | peak RSS [MB] | RSS at 10 % [MB] | at 50 % [MB] | at 100 % [MB] |\n"
+              f"|---|---|---|---|---|---|\n| {int(mem['frames'])} | {mem['seconds']:.0f} | {mem['peak_mb']:.0f} | "
+              f"{mem['rss_10pct_mb']:.0f} | {mem['rss_50pct_mb']:.0f} | {mem['rss_100pct_mb']:.0f} |")
+        return 0
     body = Body.from_urdf(args.body)
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
@@ -293,6 +304,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--width", type=int, default=320)
     b.add_argument("--height", type=int, default=240)
     b.add_argument("--out", default=None, help="also write the Markdown table here")
+    b.add_argument("--memory", type=int, default=0, metavar="N",
+                   help="instead: resident memory of `pintrack track` on an N-frame video")
     b.add_argument("--body", default=None, help=body_help)
     b.set_defaults(func=cmd_bench)
 
