@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-import tracemalloc
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,7 +28,7 @@ class BenchRow:
         median_px, worst_px: median and worst over frames of the mean 2D error [px].
         median_mm: median root-relative 3D error [mm]; median_deg: median joint-angle error [deg].
         drift_px_per_frame: slope of a line fitted to the 2D error over frames [px/frame].
-        fps: tracking frames per second (median over repeats); peak_mb: peak traced memory [MB].
+        fps: frames per second end to end, decoding included (median over repeats).
     """
 
     sequence: str
@@ -41,7 +40,6 @@ class BenchRow:
     median_deg: float
     drift_px_per_frame: float
     fps: float
-    peak_mb: float
 
 
 def sequences(body: Body, n_frames: int, mocap_dir: Path | None) -> list[Motion]:
@@ -57,19 +55,27 @@ def sequences(body: Body, n_frames: int, mocap_dir: Path | None) -> list[Motion]
 
 
 def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repeats: int = 3) -> BenchRow:
-    """Track one rendered motion with one method (frames pre-rendered so only tracking is timed)."""
-    video = list(frames(body, motion, render))
-    times, peak, result = [], 0.0, None
-    for rep in range(repeats):
-        tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), METHODS[method])
-        if rep == 0:
-            tracemalloc.start()
-        t0 = time.perf_counter()
-        res = list(tracker.track(video))
-        times.append(time.perf_counter() - t0)
-        if rep == 0:
-            peak = tracemalloc.get_traced_memory()[1] / 1e6
-            tracemalloc.stop()
+    """Track one rendered motion with one method, end to end: decoding the video file and tracking.
+
+    The frames are rendered once into a lossless video file (rendering is not timed); each repeat reads it
+    back with :class:`VideoReader` and tracks it, as ``pintrack track`` does.
+    """
+    import tempfile
+
+    from pintrack.io import VideoReader
+    from pintrack.viz.overlay import VideoWriter
+
+    times, result = [], None
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "video.mkv"
+        with VideoWriter(path, motion.fps, (render.width, render.height)) as writer:
+            for frame in frames(body, motion, render):
+                writer.write(frame)
+        for _ in range(repeats):
+            tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), METHODS[method])
+            t0 = time.perf_counter()
+            res = list(tracker.track(VideoReader(path)))
+            times.append(time.perf_counter() - t0)
             result = res
     assert result is not None
     q = np.array([r.q for r in result])
@@ -79,17 +85,17 @@ def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repe
     return BenchRow(
         sequence=motion.name, method=method, frames=len(motion), median_px=float(np.median(err.px)),
         worst_px=float(err.px.max()), median_mm=float(np.median(err.mm)), median_deg=float(np.median(err.deg)),
-        drift_px_per_frame=slope, fps=len(motion) / float(np.median(times)), peak_mb=peak,
+        drift_px_per_frame=slope, fps=len(motion) / float(np.median(times)),
     )
 
 
 def table(rows: list[BenchRow]) -> str:
     """The rows as a Markdown table."""
     head = ("| sequence | method | frames | median 2D [px] | worst 2D [px] | median 3D [mm] | median angle [deg] "
-            "| drift [px/frame] | fps | peak MB (first run, traced) |\n|---|---|---|---|---|---|---|---|---|---|\n")
+            "| drift [px/frame] | fps |\n|---|---|---|---|---|---|---|---|---|\n")
     body = "".join(
         f"| {r.sequence} | {r.method} | {r.frames} | {r.median_px:.2f} | {r.worst_px:.2f} | {r.median_mm:.1f} | "
-        f"{r.median_deg:.1f} | {r.drift_px_per_frame:+.3f} | {r.fps:.1f} | {r.peak_mb:.1f} |\n"
+        f"{r.median_deg:.1f} | {r.drift_px_per_frame:+.3f} | {r.fps:.1f} |\n"
         for r in rows
     )
     return head + body

@@ -47,6 +47,7 @@ class TrackerOptions:
             out at full resolution (halved per coarser level, at least 1).
         prior_pixels: weight of the step prior: each part's centre and ends resist moving as much as this
             many template pixels of gradient 10 grey/px would (steadies parts the image barely sees).
+        min_part_pixels: a part with fewer template pixels than this at the full margin uses a margin of one.
         min_evidence: a joint parameter whose parts have less than this many (weighted) template pixels at
             full resolution (a quarter of it per coarser level) is held for the step.
     """
@@ -65,6 +66,7 @@ class TrackerOptions:
     margin: int = 2
     prior_pixels: float = 1.0
     min_evidence: float = 4.0
+    min_part_pixels: int = 30
 
     @classmethod
     def paper(cls) -> TrackerOptions:
@@ -227,7 +229,17 @@ class Tracker:
         centres, rots = body.part_poses(pose.q, self._data)
         semi = np.array([p.semi_axes for p in body.parts])
         ras = rasterize(cam, centres, rots, semi)
-        ok = interior_mask(ras.part_id, max(1, opts.margin >> level)) & (-ras.normal_z > opts.min_facing)
+        facing = -ras.normal_z > opts.min_facing
+        margin = max(1, opts.margin >> level)
+        ok = interior_mask(ras.part_id, margin) & facing
+        if margin > 1:
+            # a part too thin to keep pixels that far from its edges (a forearm seen at a distance) keeps
+            # those one pixel in instead of vanishing from the constraints
+            n_parts = len(body.parts)
+            kept = np.bincount(ras.part_id[ok].astype(np.intp), minlength=n_parts)
+            thin = np.nonzero(kept < opts.min_part_pixels)[0]
+            if len(thin):
+                ok |= interior_mask(ras.part_id, 1) & facing & np.isin(ras.part_id, thin)
         rows, cols = np.nonzero(ok)
         if len(rows) > opts.max_points:
             pick = np.sort(self._rng.choice(len(rows), opts.max_points, replace=False))

@@ -53,3 +53,24 @@ def test_bad_urdfs_get_clear_errors(tmp_path):
         Body.from_urdf(_write(tmp_path, prismatic))
     with pytest.raises(BodyError, match="no link with collision or visual geometry"):
         Body.from_urdf(_write(tmp_path, '<robot name="r"><link name="a"/></robot>'))
+
+
+def test_the_48_dof_xsens_body_loads_with_its_parts_and_groups():
+    from conftest import shared_or_skip
+
+    body = Body.from_urdf(shared_or_skip("urdf/humanSubject01_48dof.urdf"))
+    assert body.nq == 7 + 48
+    names = {p.name for p in body.parts}
+    assert {"Pelvis", "Head", "LeftUpperArm", "RightForeArm", "LeftHand", "RightLowerLeg"} <= names
+    assert not any(n.endswith("_f1") or n.endswith("_f2") for n in names)  # zero-size placeholders skipped
+    assert sum(g.spherical for g in body.groups) >= 4  # shoulders and hips at least
+    assert sorted(i for g in body.groups for i in g.q_index) == list(range(7, body.nq))
+
+
+def test_continuous_joints_become_wide_revolutes(tmp_path):
+    urdf = ('<robot name="r"><link name="a"><collision><geometry><sphere radius="0.1"/></geometry></collision>'
+            '</link><link name="b"><collision><geometry><sphere radius="0.1"/></geometry></collision></link>'
+            '<joint name="spin" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
+            '</joint></robot>')
+    body = Body.from_urdf(_write(tmp_path, urdf))
+    assert body.nq == 8 and body.lower[0] < -6 and body.upper[0] > 6

@@ -59,7 +59,7 @@ def taichi_motion(
 
     The left arm passes through 90 degrees of abduction (the shoulder's gimbal singularity) around t = 2 s.
     Joints of the default body are scripted by name; any other joint (another body's) sways smoothly
-    about a point a quarter of the way from rest to mid-range, by a quarter of its range (at most 0.5 rad)
+    about a point a quarter of the way from rest to mid-range, by 15 % of its range (at most 0.3 rad)
     either way, with a phase and period drawn from a fixed seed. The body stands centred in the image,
     whatever its proportions.
 
@@ -94,7 +94,7 @@ def taichi_motion(
             continue
         rest = np.clip(0.0, lo, hi)
         centre = rest + 0.25 * (0.5 * (lo + hi) - rest)  # a little way from rest towards mid-range
-        amp = min(0.25 * (hi - lo), 0.5)
+        amp = min(0.15 * (hi - lo), 0.3)
         q[:, 7 + i] = centre + amp * np.sin(w * t * rng.uniform(0.5, 1.2) + rng.uniform(0, 2 * np.pi))
     q[:, 7:] = np.clip(q[:, 7:], body.lower, body.upper)
     yaw = 0.35 + 0.5 * np.sin(w * t * 0.6)

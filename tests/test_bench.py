@@ -1,0 +1,11 @@
+from pintrack.bench import run_one, table
+from pintrack.synth.motion import taichi_motion
+from pintrack.synth.render import RenderOptions
+
+
+def test_bench_scores_both_methods_and_ours_is_closer(body):
+    m = taichi_motion(body, 15)
+    rows = [run_one(body, m, RenderOptions(), method, repeats=1) for method in ("pintrack", "paper-single-solve")]
+    assert rows[0].median_px < rows[1].median_px and rows[0].fps > 0
+    text = table(rows)
+    assert text.count("\n") == 4 and "| taichi | pintrack | 15 |" in text
