@@ -147,7 +147,8 @@ class Body:
     def clip(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """A copy of q with joint angles clipped to the limits and the quaternion normalised."""
         out = np.array(q, dtype=np.float64)
-        out[3:7] /= np.linalg.norm(out[3:7])
+        quat = out[3:7] / np.max(np.abs(out[3:7]))  # scaled first: a huge component would overflow the norm
+        out[3:7] = quat / np.linalg.norm(quat)
         out[7:] = np.clip(out[7:], self.lower, self.upper)
         return out
 
