@@ -103,7 +103,7 @@ def read_init(path: str | Path, body: Body) -> Pose:
     scale = _number(doc["scale"], "scale")
     if scale <= 0:
         raise InitError(f"init file {str(p)!r}: scale {scale} must be positive [px/m]")
-    if np.linalg.norm(q[3:7]) < 1e-9:
+    if not np.any(q[3:7]):
         raise InitError(f"init file {str(p)!r}: quaternion q[3:7] is zero")
     return Pose(q=body.clip(q), scale_px_per_m=scale)
 

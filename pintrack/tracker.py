@@ -150,7 +150,7 @@ class Tracker:
             raise InitError("initial q or scale has NaN or infinite values")
         if pose.scale_px_per_m <= 0:
             raise InitError(f"initial scale {pose.scale_px_per_m} must be positive [px/m]")
-        if np.linalg.norm(q[3:7]) < 1e-9:
+        if not np.any(q[3:7]):
             raise InitError("initial quaternion q[3:7] is zero")
         self.pose = Pose(q=body.clip(q), scale_px_per_m=float(pose.scale_px_per_m))
         self._data = body.model.createData()
