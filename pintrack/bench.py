@@ -8,7 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pintrack.baselines import FlowFitTracker, StaticTracker
 from pintrack.body import Body
+from pintrack.errors import NameNotFoundError
 from pintrack.metrics import frame_errors
 from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
@@ -16,7 +18,26 @@ from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
 from pintrack.tracker import Tracker, TrackerOptions
 
-METHODS = {"pintrack": TrackerOptions(), "paper-single-solve": TrackerOptions.paper()}
+METHODS = ("pintrack", "paper-single-solve", "twist-torso", "two-stage-dis", "static")
+
+
+def make_tracker(method: str, body: Body, pose: Pose) -> Tracker | FlowFitTracker | StaticTracker:
+    """A tracker for one benchmark method.
+
+    pintrack as shipped; the paper's single linear solve per frame; pintrack with Bregler and Malik's
+    twist for the torso (rotation about the camera origin); DIS optical flow then a fit; the pose held.
+    """
+    if method == "pintrack":
+        return Tracker(body, pose, TrackerOptions())
+    if method == "paper-single-solve":
+        return Tracker(body, pose, TrackerOptions.paper())
+    if method == "twist-torso":
+        return Tracker(body, pose, TrackerOptions(twist_torso=True))
+    if method == "two-stage-dis":
+        return FlowFitTracker(body, pose)
+    if method == "static":
+        return StaticTracker(body, pose)
+    raise NameNotFoundError("method", method, METHODS)
 
 
 @dataclass(frozen=True)
@@ -72,7 +93,7 @@ def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repe
             for frame in frames(body, motion, render):
                 writer.write(frame)
         for _ in range(repeats):
-            tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), METHODS[method])
+            tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])))
             t0 = time.perf_counter()
             res = list(tracker.track(VideoReader(path)))
             times.append(time.perf_counter() - t0)

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from pintrack.body import Body
-from pintrack.errors import PintrackError
+from pintrack.errors import NameNotFoundError, PintrackError
 from pintrack.io import VideoReader, check_writable, read_init, read_result, write_result
 from pintrack.tracker import FrameResult, Tracker, TrackerOptions
 
@@ -176,6 +176,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
               f"|---|---|---|---|---|---|\n| {int(mem['frames'])} | {mem['seconds']:.0f} | {mem['peak_mb']:.0f} | "
               f"{mem['rss_10pct_mb']:.0f} | {mem['rss_50pct_mb']:.0f} | {mem['rss_100pct_mb']:.0f} |")
         return 0
+    methods = args.methods.split(",")
+    for m in methods:
+        if m not in METHODS:
+            raise NameNotFoundError("method", m, METHODS)
     body = Body.from_urdf(args.body)
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
@@ -183,7 +187,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     rows = []
     render = RenderOptions(width=args.width, height=args.height)
     for motion in sequences(body, args.frames, mocap):
-        for method in METHODS:
+        for method in methods:
             row = run_one(body, motion, render, method, args.repeats)
             print(f"{row.sequence:>10} {row.method:>18}: median {row.median_px:.2f} px, worst {row.worst_px:.2f} px, "
                   f"{row.median_mm:.1f} mm, {row.fps:.1f} fps", file=sys.stderr)
@@ -304,6 +308,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--width", type=int, default=320)
     b.add_argument("--height", type=int, default=240)
     b.add_argument("--out", default=None, help="also write the Markdown table here")
+    b.add_argument("--methods", default="pintrack,paper-single-solve,twist-torso,two-stage-dis,static",
+                   help="comma-separated methods to compare")
     b.add_argument("--memory", type=int, default=0, metavar="N",
                    help="instead: resident memory of `pintrack track` on an N-frame video")
     b.add_argument("--body", default=None, help=body_help)

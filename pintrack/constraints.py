@@ -50,7 +50,9 @@ class MotionModel:
         return t[None, :, :] * self.active[:, None, :]
 
 
-def motion_model(body: Body, data: pin.Data, q: NDArray[np.float64], reparam: bool = True) -> MotionModel:
+def motion_model(
+    body: Body, data: pin.Data, q: NDArray[np.float64], reparam: bool = True, twist_torso: bool = False
+) -> MotionModel:
     """Twists of the motion parameters at pose q (runs Pinocchio's forward kinematics and Jacobians on data).
 
     Args:
@@ -59,6 +61,8 @@ def motion_model(body: Body, data: pin.Data, q: NDArray[np.float64], reparam: bo
         q: (nq,) configuration.
         reparam: spherical joints move by camera-axis rotations about their centre (True) or by their URDF
             angles (False, exponential coordinates of each revolute; singular where a middle axis is at 90 deg).
+        twist_torso: the torso rotates about the camera origin, a twist (Bregler and Malik), instead of about
+            its own origin: a baseline that couples the torso's rotation and translation.
     """
     model = body.model
     n = model.nv
@@ -70,7 +74,7 @@ def motion_model(body: Body, data: pin.Data, q: NDArray[np.float64], reparam: bo
     lin[2, 1] = 1.0
     for k in range(3):
         e = np.eye(3)[k]
-        lin[3 + k] = np.cross(o, e)
+        lin[3 + k] = 0.0 if twist_torso else np.cross(o, e)
         ang[3 + k] = e
     for j in range(2, model.njoints):
         iv = model.idx_vs[j]

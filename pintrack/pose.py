@@ -39,7 +39,8 @@ def matrix_to_quat_xyzw(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def apply_step(
-    body: Body, data: pin.Data, pose: Pose, theta: NDArray[np.float64], reparam: bool = True
+    body: Body, data: pin.Data, pose: Pose, theta: NDArray[np.float64], reparam: bool = True,
+    twist_torso: bool = False,
 ) -> Pose:
     """The pose moved by a step of the motion parameters (see :mod:`pintrack.constraints` for their layout).
 
@@ -53,12 +54,17 @@ def apply_step(
         pose: the current pose.
         theta: (nv,) float64 step [d log s, vx, vy, wx, wy, wz, joint parameters].
         reparam: whether spherical joints are re-parametrised (must match ``motion_model``).
+        twist_torso: the torso's rotation is about the camera origin (must match ``motion_model``); its
+            origin then turns with it (its depth, which the image never shows, is kept).
     """
     q = np.array(pose.q, dtype=np.float64)
     s = pose.scale_px_per_m * float(np.exp(theta[0]))
+    turn = rotation_vector_matrix(theta[3:6])
+    if twist_torso:
+        q[:2] = (turn @ q[:3])[:2]
     q[0] += theta[1]
     q[1] += theta[2]
-    r_root = rotation_vector_matrix(theta[3:6]) @ quat_xyzw_to_matrix(q[3:7])
+    r_root = turn @ quat_xyzw_to_matrix(q[3:7])
     q[3:7] = matrix_to_quat_xyzw(r_root)
     q[7:] += theta[N_ROOT:]
     if reparam:

@@ -47,6 +47,8 @@ class TrackerOptions:
             out at full resolution (halved per coarser level, at least 1).
         prior_pixels: weight of the step prior: each part's centre and ends resist moving as much as this
             many template pixels of gradient 10 grey/px would (steadies parts the image barely sees).
+        twist_torso: the torso rotates about the camera origin (Bregler and Malik's twist) instead of about
+            its own origin; a baseline for the paper's claim that this couples rotation and translation.
         min_part_pixels: a part with fewer template pixels than this at the full margin uses a margin of one.
         min_evidence: a joint parameter whose parts have less than this many (weighted) template pixels at
             full resolution (a quarter of it per coarser level) is held for the step.
@@ -67,6 +69,7 @@ class TrackerOptions:
     prior_pixels: float = 1.0
     min_evidence: float = 4.0
     min_part_pixels: int = 30
+    twist_torso: bool = False
 
     @classmethod
     def paper(cls) -> TrackerOptions:
@@ -292,7 +295,7 @@ class Tracker:
             diag = np.diag(hess).copy()
             reg = lam * diag + 1e-6 * max(float(np.mean(diag)), 1e-9)
             step = np.asarray(-np.linalg.solve(hess + np.diag(reg), grad), dtype=np.float64)
-            trial = apply_step(self.body, self._data, pose, step, opts.reparam)
+            trial = apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso)
             moved = self._moved_px(pose, trial, cam)
             if not opts.robust:  # the paper's plain solve: take the step as it comes
                 pose = trial
@@ -324,7 +327,7 @@ class Tracker:
         """
         body, opts, data = self.body, self.options, self._data
         nv = body.model.nv
-        motion = motion_model(body, data, pose.q, opts.reparam)
+        motion = motion_model(body, data, pose.q, opts.reparam, opts.twist_torso)
         cam = self._camera(level, pose)
         hess = np.zeros((nv, nv))
         grad = np.zeros(nv)

@@ -1,4 +1,4 @@
-from pintrack.bench import run_one, table
+from pintrack.bench import METHODS, run_one, table
 from pintrack.synth.motion import taichi_motion
 from pintrack.synth.render import RenderOptions
 
@@ -9,3 +9,10 @@ def test_bench_scores_both_methods_and_ours_is_closer(body):
     assert rows[0].median_px < rows[1].median_px and rows[0].fps > 0
     text = table(rows)
     assert text.count("\n") == 4 and "| taichi | pintrack | 15 |" in text
+
+
+def test_every_baseline_runs_and_holding_the_pose_is_the_floor(body):
+    m = taichi_motion(body, 12)
+    rows = {meth: run_one(body, m, RenderOptions(), meth, repeats=1) for meth in METHODS}
+    assert rows["static"].median_px > rows["pintrack"].median_px
+    assert rows["static"].median_px > rows["two-stage-dis"].median_px

@@ -28,8 +28,8 @@ def test_pinocchio_world_jacobian_columns_match_finite_differences(body):
         assert np.allclose(fd, pred, atol=1e-5), body.model.names[iv - 4]
 
 
-@pytest.mark.parametrize("reparam", [True, False])
-def test_flow_of_a_small_motion_of_all_28_dof(body, reparam):
+@pytest.mark.parametrize(("reparam", "twist"), [(True, False), (False, False), (True, True)])
+def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist):
     rng = np.random.default_rng(1)
     data = body.model.createData()
     q = random_pose(body, rng)
@@ -42,12 +42,12 @@ def test_flow_of_a_small_motion_of_all_28_dof(body, reparam):
         return np.array([data.oMi[body.parts[k].joint_id].act(x) for k, x in zip(part, local, strict=False)])
 
     p0 = world(q)
-    mm = motion_model(body, data, q, reparam)
+    mm = motion_model(body, data, q, reparam, twist)
     cam = Camera(320, 240, 100.0)
     flow = pixel_flow(mm, p0, part, 100.0, cam.centre)
     theta = rng.normal(size=body.model.nv) * 2e-4
-    motion_model(body, data, q, reparam)
-    moved = apply_step(body, data, pose, theta, reparam)
+    motion_model(body, data, q, reparam, twist)
+    moved = apply_step(body, data, pose, theta, reparam, twist)
     true = Camera(320, 240, moved.scale_px_per_m).project(world(moved.q)) - cam.project(p0)
     pred = flow @ theta
     assert np.abs(true).max() > 0.01
