@@ -66,13 +66,19 @@ class BenchRow:
 def sequences(body: Body, n_frames: int, mocap_dir: Path | None) -> list[Motion]:
     """The benchmark motions: procedural Tai Chi, and each CMU clip in ``mocap_dir`` when it exists."""
     out = [taichi_motion(body, n_frames)]
-    if mocap_dir is not None and mocap_dir.is_dir():
+    if mocap_dir is not None and mocap_dir.is_dir() and retargetable(body):
         from pintrack.synth.bvh import read_bvh
         from pintrack.synth.retarget import retarget
 
         for path in sorted(mocap_dir.glob("*.bvh")):
             out.append(retarget(body, read_bvh(path), n_frames=n_frames, name=path.stem))
     return out
+
+
+def retargetable(body: Body) -> bool:
+    """Whether the BVH retargeting (written for the default body's joint and link names) applies."""
+    names = {g.name for g in body.groups}
+    return {"left_shoulder", "right_hip", "left_elbow", "right_knee"} <= names
 
 
 def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repeats: int = 3) -> BenchRow:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import signal
 import sys
 import threading
@@ -162,7 +163,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and print (or write) its Markdown table."""
-    from pintrack.bench import METHODS, run_one, sequences, table
+    from pintrack.bench import METHODS, retargetable, run_one, sequences, table
     from pintrack.synth.render import RenderOptions
 
     if args.memory:
@@ -184,9 +185,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
         print(f"pintrack: note: mocap folder {str(mocap)!r} not found; procedural motion only", file=sys.stderr)
+    elif mocap is not None and not retargetable(body):
+        print("pintrack: note: BVH retargeting needs the default body's joints; procedural motion only",
+              file=sys.stderr)
     rows = []
     render = RenderOptions(width=args.width, height=args.height)
     for motion in sequences(body, args.frames, mocap):
+        if args.body:  # say which body the row is about
+            motion = dataclasses.replace(motion, name=f"{motion.name} on {Path(args.body).stem}")
         for method in methods:
             row = run_one(body, motion, render, method, args.repeats)
             print(f"{row.sequence:>10} {row.method:>18}: median {row.median_px:.2f} px, worst {row.worst_px:.2f} px, "
