@@ -336,7 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("export", help="write a result as CSV (angles in degrees), JSON or BVH")
     e.add_argument("result")
-    e.add_argument("--format", required=True, choices=["csv", "json", "bvh"])
+    e.add_argument("--format", required=True, help="csv, json or bvh")
     e.add_argument("--out", default=None, help="output file (default: the result's name with the format's suffix)")
     e.add_argument("--body", default=None, help=body_help)
     e.set_defaults(func=cmd_export)
