@@ -25,7 +25,10 @@ EXIT_INTERRUPTED = 130
 def _progress(total: int | None, desc: str, enabled: bool = True):  # noqa: ANN202
     from tqdm import tqdm
 
-    return tqdm(total=total or None, desc=desc, unit="frame", file=sys.stderr, disable=not enabled, leave=False)
+    # into a log (not a terminal) a bar line every 5 s is plenty
+    interval = 0.1 if sys.stderr.isatty() else 5.0
+    return tqdm(total=total or None, desc=desc, unit="frame", file=sys.stderr, disable=not enabled, leave=False,
+                mininterval=interval)
 
 
 def _method(name: str) -> TrackerOptions:
