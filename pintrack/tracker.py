@@ -31,8 +31,11 @@ class TrackerOptions:
     """How the tracker solves each frame.
 
     Attributes:
-        levels: pyramid levels (1 = full resolution only).
-        iterations: Gauss-Newton iterations per level, coarsest first (len == levels).
+        levels: pyramid levels (1 = full resolution only; 0 = from the frame size, as many as keep the
+            coarsest level at least ``coarsest_width`` pixels wide: 2 at 320x240, 3 at 640x480, so that a
+            motion of so many percent of the picture per frame is caught whatever the resolution).
+        iterations: Gauss-Newton iterations at each level.
+        coarsest_width: the narrowest coarsest level the automatic ``levels`` allows [px].
         robust: Cauchy weights on the residuals (shadows, occlusion, background leaking in).
         reparam: spherical joints re-parametrised at every step (no gimbal singularity).
         keyframe_weight: weight of the first-frame appearance model against the previous frame (0 = off).
@@ -54,8 +57,9 @@ class TrackerOptions:
             full resolution (a quarter of it per coarser level) is held for the step.
     """
 
-    levels: int = 2
-    iterations: tuple[int, ...] = (4, 4)
+    levels: int = 0
+    iterations: int = 4
+    coarsest_width: int = 160
     robust: bool = True
     reparam: bool = True
     keyframe_weight: float = 1.0
@@ -74,7 +78,7 @@ class TrackerOptions:
     @classmethod
     def paper(cls) -> TrackerOptions:
         """The paper's method: one linear least-squares solve per frame, full resolution, no weights."""
-        return cls(levels=1, iterations=(1,), robust=False, keyframe_weight=0.0, photometric=False,
+        return cls(levels=1, iterations=1, robust=False, keyframe_weight=0.0, photometric=False,
                    template_gradient=True, prior_pixels=0.0, min_evidence=0.0)
 
 
@@ -142,10 +146,10 @@ class Tracker:
         """
         self.body = body
         self.options = options or TrackerOptions()
-        if len(self.options.iterations) != self.options.levels:
-            raise InitError(
-                f"iterations {self.options.iterations} must give one count per level ({self.options.levels})"
-            )
+        if self.options.levels < 0 or self.options.iterations < 1:
+            raise InitError(f"levels {self.options.levels} must be >= 0 and iterations "
+                            f"{self.options.iterations} >= 1")
+        self._levels = self.options.levels
         q = np.asarray(pose.q, dtype=np.float64)
         if q.shape != (body.nq,):
             raise InitError(f"initial q has {q.size} values, the body needs {body.nq}")
@@ -192,21 +196,24 @@ class Tracker:
             raise VideoError(f"frame {self._index + 1} is {size[1]}x{size[0]}, the video began at "
                              f"{self._size[1]}x{self._size[0]}")
         opts = self.options
-        pyr = pyramid(arr, opts.levels)
+        if self._levels == 0:
+            self._levels = 1 + max(0, round(float(np.log2(size[1] / opts.coarsest_width))))
+        levels = self._levels
+        pyr = pyramid(arr, levels)
         self._index += 1
         if self._prev is None:
             self._check_in_view(pyr[0])
             self._prev = pyr
             if opts.keyframe_weight > 0:
-                self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(opts.levels)]
+                self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(levels)]
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
         pose = self.pose
         stats = (0.0, 1.0, 0)
-        for lv in reversed(range(opts.levels)):
+        for lv in reversed(range(levels)):
             tpls = [self._template(self._prev[lv], lv, self.pose)]
             if self._keys is not None:
                 tpls.append(self._visible(self._keys[lv], lv, self.pose))
-            pose, stats = self._align(pyr[lv], lv, pose, tpls, opts.iterations[opts.levels - 1 - lv])
+            pose, stats = self._align(pyr[lv], lv, pose, tpls, opts.iterations)
         self.pose = pose
         self._prev = pyr
         return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, *stats)
