@@ -13,6 +13,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+# The default body frame (x forward, y left, z up) of a body facing the camera, as a rotation into the camera
+# frame (x right, y down, z forward): body x -> -z, body y -> +x (the body's left is the image's right),
+# body z -> -y.
+FACING_CAMERA = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]])
+
 
 @dataclass(frozen=True)
 class Camera:

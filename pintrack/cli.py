@@ -97,6 +97,25 @@ def cmd_track(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_init(args: argparse.Namespace) -> int:
+    """Fit the initial pose to frame 0's 2D keypoints and write INIT.json."""
+    from pintrack.io import write_init
+    from pintrack.keypoint_fit import fit_keypoints
+    from pintrack.keypoints import read_keypoint_map, read_keypoints
+
+    body = Body.from_urdf(args.body)
+    check_writable(args.out)
+    video = VideoReader(args.video)
+    kmap = read_keypoint_map(body, args.keypoint_map)
+    track = read_keypoints(args.keypoints, args.clip or Path(args.video).name)
+    fit = fit_keypoints(body, kmap, track.frame(args.frame), video.width, video.height)
+    write_init(args.out, fit.pose, keypoint_rms_px=fit.rms_px, keypoints_used=list(fit.names))
+    worst = int(np.argmax(np.linalg.norm(fit.residual_px, axis=1)))
+    print(f"fitted {len(fit.names)} keypoints: RMS {fit.rms_px:.2f} px (worst {fit.names[worst]} "
+          f"{np.linalg.norm(fit.residual_px[worst]):.1f} px) -> {args.out}", file=sys.stderr)
+    return 0
+
+
 def _motion(body: Body, spec: str, n_frames: int, speed: float):  # noqa: ANN202
     from pintrack.synth.motion import taichi_motion
 
@@ -184,6 +203,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for m in methods:
         if m not in METHODS:
             raise NameNotFoundError("method", m, METHODS)
+    if args.video:
+        return _bench_real(args, methods)
     body = Body.from_urdf(args.body)
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
@@ -202,6 +223,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
                   f"{row.median_mm:.1f} mm, {row.fps:.1f} fps", file=sys.stderr)
             rows.append(row)
     text = table(rows)
+    if args.out:
+        Path(args.out).write_text(text)
+    print(text)
+    return 0
+
+
+def _bench_real(args: argparse.Namespace, methods: list[str]) -> int:
+    from pintrack.bench import real_table, run_real
+    from pintrack.errors import VideoError
+
+    folder = Path(args.video)
+    videos = sorted(folder.glob("*.mkv")) + sorted(folder.glob("*.mp4"))
+    keypoints = Path(args.keypoints) if args.keypoints else folder / "mediapipe_landmarks.json"
+    if not videos:
+        raise VideoError(f"no .mkv or .mp4 videos in {str(folder)!r}")
+    body = Body.from_urdf(args.body)
+    rows = []
+    for video in videos:
+        for method in methods:
+            row = run_real(body, video, keypoints, method)
+            print(f"{row.clip:>10} {row.method:>18}: mean {row.mean_sw:.3f} SW, {100 * row.within_03:.1f} % within "
+                  f"0.3 SW (held pose {row.static_mean_sw:.3f}), init {row.init_rms_px:.2f} px, {row.fps:.1f} fps",
+                  file=sys.stderr)
+            rows.append(row)
+    text = real_table(rows)
     if args.out:
         Path(args.out).write_text(text)
     print(text)
@@ -294,6 +340,17 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.set_defaults(func=cmd_track)
 
+    i = sub.add_parser("init", help="fit the initial pose to 2D keypoints (MediaPipe 33 or COCO 17)")
+    i.add_argument("video")
+    i.add_argument("--keypoints", required=True, help="keypoint JSON (MediaPipe or COCO layout)")
+    i.add_argument("--out", required=True, help="initial pose JSON to write")
+    i.add_argument("--body", default=None, help=body_help)
+    i.add_argument("--clip", default=None, help="clip of a multi-clip keypoint file (default: the video's name)")
+    i.add_argument("--frame", type=int, default=0, help="keypoint frame to fit (default: 0)")
+    i.add_argument("--keypoint-map", default=None,
+                   help="where each keypoint sits on the body (default: <urdf stem>.keypoints.json beside it)")
+    i.set_defaults(func=cmd_init)
+
     s = sub.add_parser("synth", help="render a synthetic performer with ground truth")
     s.add_argument("--out", required=True, help="output folder")
     s.add_argument("--motion", default="taichi", help="'taichi' (procedural) or a BVH file")
@@ -321,6 +378,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated methods to compare")
     b.add_argument("--memory", type=int, default=0, metavar="N",
                    help="instead: resident memory of `pintrack track` on an N-frame video")
+    b.add_argument("--video", default=None, metavar="DIR",
+                   help="instead: real clips in DIR, initialised from and scored against their 2D landmarks")
+    b.add_argument("--keypoints", default=None, help="with --video: the landmark JSON (default: "
+                   "DIR/mediapipe_landmarks.json)")
     b.add_argument("--body", default=None, help=body_help)
     b.set_defaults(func=cmd_bench)
 

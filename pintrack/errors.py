@@ -45,3 +45,7 @@ class VideoError(PintrackError):
 
 class ResultError(PintrackError):
     """A result file that is missing or malformed, or an output path that cannot be written."""
+
+
+class KeypointError(PintrackError):
+    """A keypoint file or keypoint map that is missing or malformed, or too few keypoints to fit a pose."""

@@ -134,3 +134,38 @@ def test_ctrl_c_writes_the_frames_tracked_so_far_and_exits_130(tmp_path):
     assert time.monotonic() - start < 5.0
     res = read_result(out)
     assert 0 < len(res["q"]) < 150 and bool(res["partial"]) and "interrupted" in err
+
+
+def test_init_from_keypoints_then_track(sequence, tmp_path, body):
+    from pintrack.keypoints import MEDIAPIPE_33, read_keypoint_map
+
+    truth = read_result(sequence / "truth.npz")
+    kmap = read_keypoint_map(body)
+    uv = kmap.project(body, truth["q"][0], float(truth["scale"][0]), (320, 240))
+    frame = [[0.0, 0.0, 0.0]] * 33
+    for name, p in zip(kmap.names, uv, strict=True):
+        if name in MEDIAPIPE_33:
+            frame[MEDIAPIPE_33.index(name)] = [float(p[0]), float(p[1]), 0.95]
+    kp = tmp_path / "kp.json"
+    kp.write_text(json.dumps({"video.mkv": {"landmark_names": list(MEDIAPIPE_33), "width": 320, "height": 240,
+                                            "frames": [frame]}}))
+    init = tmp_path / "init.json"
+    proc = _run("init", str(sequence / "video.mkv"), "--keypoints", str(kp), "--out", str(init))
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(init.read_text())
+    assert doc["keypoint_rms_px"] < 3.0 and len(doc["q"]) == body.nq
+    assert abs(doc["scale"] - truth["scale"][0]) < 0.1 * truth["scale"][0]
+    out = tmp_path / "r.npz"
+    assert main(["track", str(sequence / "video.mkv"), "--init", str(init), "--out", str(out), "--quiet"]) == 0
+    assert read_result(out)["q"].shape == truth["q"].shape
+    for args, message in [
+        (["init", str(sequence / "video.mkv"), "--keypoints", str(tmp_path / "no.json"), "--out", str(init)],
+         "not found"),
+        (["init", str(sequence / "video.mkv"), "--keypoints", str(kp), "--clip", "x.mkv", "--out", str(init)],
+         "clip 'x.mkv' not in [video.mkv]"),
+        (["init", str(sequence / "video.mkv"), "--keypoints", str(kp), "--frame", "3", "--out", str(init)],
+         "out of range"),
+    ]:
+        proc = _run(*args)
+        lines = proc.stderr.strip().splitlines()
+        assert proc.returncode != 0 and len(lines) == 1 and message in lines[0], proc.stderr

@@ -8,12 +8,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pintrack.body import Body
+from pintrack.camera import FACING_CAMERA
 from pintrack.pose import matrix_to_quat_xyzw
 from pintrack.reparam import axis_angle_matrix
-
-# Body frame (x forward, y left, z up) to the camera frame (x right, y down, z forward) for a body
-# facing the camera: body x -> -z, body y -> +x (the body's left is the image's right), body z -> -y.
-FACING_CAMERA = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]])
 
 
 @dataclass(frozen=True)

@@ -15,11 +15,12 @@ from scipy.ndimage import gaussian_filter1d
 from scipy.optimize import least_squares
 
 from pintrack.body import Body
+from pintrack.camera import FACING_CAMERA
 from pintrack.errors import BodyError
 from pintrack.pose import matrix_to_quat_xyzw
 from pintrack.reparam import axis_angle_matrix
 from pintrack.synth.bvh import Bvh
-from pintrack.synth.motion import FACING_CAMERA, Motion
+from pintrack.synth.motion import Motion
 
 CMU_UNIT_M = 0.0564  # CMU BVH length unit [m]
 
