@@ -176,3 +176,80 @@ def memory_profile(n_frames: int, workdir: Path, sample_s: float = 0.5) -> dict[
               "rss_10pct_mb": at(0.1), "rss_50pct_mb": at(0.5), "rss_100pct_mb": samples[-1][1]}
     (workdir / "memory.json").write_text(json.dumps(result, indent=1))
     return result
+
+
+REAL_POINTS = ("left_elbow", "right_elbow", "left_wrist", "right_wrist")
+
+
+@dataclass(frozen=True)
+class RealRow:
+    """One method on one real clip, scored against a detector's landmarks (MediaPipe), not ground truth.
+
+    Attributes:
+        clip, method: labels; frames: number of frames.
+        init_rms_px: RMS of the frame-0 keypoint fit [px].
+        mean_sw: mean over later frames of the elbow and wrist error [shoulder widths].
+        within_03: share of those points within 0.3 shoulder widths.
+        static_mean_sw: mean error of holding the initial pose, for reference [shoulder widths].
+        per_point_sw: (4,) mean error of each of ``REAL_POINTS`` [shoulder widths].
+        fps: frames per second end to end (decoding and tracking; the fit is not timed).
+    """
+
+    clip: str
+    method: str
+    frames: int
+    init_rms_px: float
+    mean_sw: float
+    within_03: float
+    static_mean_sw: float
+    per_point_sw: tuple[float, ...]
+    fps: float
+
+
+def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: Path | None = None) -> RealRow:
+    """Initialise from the clip's frame-0 keypoints, track it with ``method``, score elbows and wrists.
+
+    Raises:
+        KeypointError: the keypoint file has no such clip, or the body has no keypoint map.
+    """
+    from pintrack.io import VideoReader
+    from pintrack.keypoint_fit import fit_keypoints
+    from pintrack.keypoints import read_keypoint_map, read_keypoints
+    from pintrack.metrics import shoulder_width_errors
+
+    kmap = read_keypoint_map(body, kmap_path)
+    track = read_keypoints(keypoints, video.name)
+    reader = VideoReader(video)
+    size = (reader.width, reader.height)
+    fit = fit_keypoints(body, kmap, track.frame(0), *size)
+    tracker = make_tracker(method, body, fit.pose)
+    t0 = time.perf_counter()
+    results = list(tracker.track(reader))
+    elapsed = time.perf_counter() - t0
+    n = min(len(results), len(track))
+    idx = [track.names.index(p) for p in REAL_POINTS]
+    data = body.model.createData()
+    proj = np.array([kmap.project(body, r.q, r.scale_px_per_m, size, REAL_POINTS, data) for r in results[:n]])
+    held = np.broadcast_to(kmap.project(body, fit.pose.q, fit.pose.scale_px_per_m, size, REAL_POINTS, data),
+                           proj.shape)
+    ls, rs = track.names.index("left_shoulder"), track.names.index("right_shoulder")
+    det = track.pixels[:n, idx]
+    err = shoulder_width_errors(proj, det, track.pixels[:n, ls], track.pixels[:n, rs])[1:]
+    static = shoulder_width_errors(held, det, track.pixels[:n, ls], track.pixels[:n, rs])[1:]
+    return RealRow(
+        clip=video.name, method=method, frames=len(results), init_rms_px=fit.rms_px, mean_sw=float(err.mean()),
+        within_03=float(np.mean(err <= 0.3)), static_mean_sw=float(static.mean()),
+        per_point_sw=tuple(float(v) for v in err.mean(axis=0)), fps=len(results) / elapsed,
+    )
+
+
+def real_table(rows: list[RealRow]) -> str:
+    """The real-video rows as a Markdown table."""
+    head = ("| clip | method | frames | init RMS [px] | mean error [SW] | within 0.3 SW | held pose [SW] "
+            "| l/r elbow, l/r wrist [SW] | fps |\n|---|---|---|---|---|---|---|---|---|\n")
+    body = "".join(
+        f"| {r.clip} | {r.method} | {r.frames} | {r.init_rms_px:.2f} | {r.mean_sw:.3f} | {100 * r.within_03:.1f} % | "
+        f"{r.static_mean_sw:.3f} | {', '.join(f'{v:.2f}' for v in r.per_point_sw)} | {r.fps:.1f} |\n"
+        for r in rows
+    )
+    return head + body

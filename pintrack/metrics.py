@@ -67,3 +67,22 @@ def frame_errors(
         mm[k] = 1000.0 * np.mean(np.linalg.norm(rt - re, axis=1))
         deg[k] = np.degrees(np.mean(np.abs(q_true[k, 7:] - q_est[k, 7:])))
     return FrameErrors(px=px, mm=mm, deg=deg)
+
+
+def shoulder_width_errors(
+    projected: NDArray[np.float64], detected: NDArray[np.float64], left_shoulder: NDArray[np.float64],
+    right_shoulder: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """2D distances between tracked and detected keypoints in shoulder widths (a size-free score for real video).
+
+    Args:
+        projected: (T, M, 2) float64 tracked keypoints [px].
+        detected: (T, M, 2) float64 keypoints of a detector [px].
+        left_shoulder: (T, 2) float64 the detector's left shoulder [px].
+        right_shoulder: (T, 2) float64 and right shoulder [px].
+
+    Returns:
+        (T, M) float64 errors divided by each frame's detected shoulder width.
+    """
+    width = np.linalg.norm(left_shoulder - right_shoulder, axis=-1)
+    return np.asarray(np.linalg.norm(projected - detected, axis=-1) / np.maximum(width, 1e-9)[:, None])
