@@ -42,6 +42,8 @@ def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dic
         "residual": np.array([r.residual for r in results]),
         "inlier_fraction": np.array([r.inlier_fraction for r in results]),
         "n_pixels": np.array([r.n_pixels for r in results]),
+        "confidence": np.array([r.confidence for r in results]),
+        "lost": np.array([r.lost for r in results]),
         "time_s": np.arange(len(results)) / fps,
         "partial": np.array(partial),
     }

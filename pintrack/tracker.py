@@ -55,6 +55,9 @@ class TrackerOptions:
         min_part_pixels: a part with fewer template pixels than this at the full margin uses a margin of one.
         min_evidence: a joint parameter whose parts have less than this many (weighted) template pixels at
             full resolution (a quarter of it per coarser level) is held for the step.
+        lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
+            (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
+            10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
     """
 
     levels: int = 0
@@ -74,6 +77,7 @@ class TrackerOptions:
     min_evidence: float = 4.0
     min_part_pixels: int = 30
     twist_torso: bool = False
+    lost_confidence: float = 0.7
 
     @classmethod
     def paper(cls) -> TrackerOptions:
@@ -93,6 +97,11 @@ class FrameResult:
         residual: RMS photometric residual of the final step at full resolution [grey levels].
         inlier_fraction: share of constraint pixels with robust weight above 0.5.
         n_pixels: number of constraint pixels at full resolution.
+        confidence: how well the frame still matches the first-frame appearance model at the tracked pose: the
+            normalised cross-correlation of model and frame per part (blind to shading's gain and offset),
+            averaged over the visible parts by pixels, in [-1, 1] (1 without a model). The previous frame
+            always matches itself; the first frame no longer does once a part has slipped off its texture.
+        lost: the confidence is below ``TrackerOptions.lost_confidence``: the track is probably lost.
     """
 
     index: int
@@ -101,6 +110,8 @@ class FrameResult:
     residual: float = 0.0
     inlier_fraction: float = 1.0
     n_pixels: int = 0
+    confidence: float = 1.0
+    lost: bool = False
 
 
 @dataclass
@@ -208,7 +219,7 @@ class Tracker:
                 self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(levels)]
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
         pose = self.pose
-        stats = (0.0, 1.0, 0)
+        stats = (0.0, 1.0, 0, 1.0)
         for lv in reversed(range(levels)):
             tpls = [self._template(self._prev[lv], lv, self.pose)]
             if self._keys is not None:
@@ -216,7 +227,9 @@ class Tracker:
             pose, stats = self._align(pyr[lv], lv, pose, tpls, opts.iterations)
         self.pose = pose
         self._prev = pyr
-        return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, *stats)
+        residual, inliers, n_pixels, confidence = stats
+        return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, residual, inliers, n_pixels, confidence,
+                           confidence < opts.lost_confidence)
 
     def _check_in_view(self, img: Level) -> None:
         """Refuse an initial pose that shows no part of the body in the first frame."""
@@ -289,7 +302,7 @@ class Tracker:
 
     def _align(
         self, img: Level, level: int, pose: Pose, tpls: list[_Template], iterations: int
-    ) -> tuple[Pose, tuple[float, float, int]]:
+    ) -> tuple[Pose, tuple[float, float, int, float]]:
         """Levenberg-Marquardt on the robust photometric cost of all templates at one level."""
         opts = self.options
         sigmas: list[float] = []
@@ -326,7 +339,7 @@ class Tracker:
 
     def _evaluate(
         self, img: Level, level: int, pose: Pose, tpls: list[_Template], sigmas: list[float], jacobian: bool
-    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64], tuple[float, float, int], Camera]:
+    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64], tuple[float, float, int, float], Camera]:
         """Robust cost, normal equations and statistics of all templates at a pose.
 
         ``sigmas`` holds each template's residual scale, fixed at the level's first evaluation so that costs
@@ -340,6 +353,7 @@ class Tracker:
         grad = np.zeros(nv)
         evidence = np.zeros(len(body.parts))
         cost, sq, wsum, inl, npx = 0.0, 0.0, 0.0, 0.0, 0
+        key_share = 1.0  # the confidence
         for k, tpl in enumerate(tpls):
             pts = _world_points(body, data, tpl)
             samp, inside = img.sample(cam.project(pts))
@@ -362,6 +376,8 @@ class Tracker:
             sq += float(np.sum(w * res**2))
             wsum += float(np.sum(w))
             inl += float(np.sum(w * (rw > 0.5)))
+            if k == 1:  # the first-frame appearance model
+                key_share = self._agreement(tpl, val, w)
             npx += int(np.sum(w > 0))
             evidence += np.bincount(tpl.part, ww, len(body.parts))
             if jacobian:
@@ -370,7 +386,7 @@ class Tracker:
                 jw = jac * ww[:, None]
                 hess += jw.T @ jac
                 grad += jw.T @ res
-        stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
+        stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx, key_share)
         if jacobian:
             if opts.prior_pixels > 0:
                 hess += self._prior(motion, cam)
@@ -390,6 +406,27 @@ class Tracker:
         flow = pixel_flow(motion, pts, self._anchors.part, cam.scale_px_per_m, cam.centre)
         jf = flow.reshape(-1, flow.shape[2])
         return (100.0 * self.options.prior_pixels) * (jf.T @ jf)
+
+    @staticmethod
+    def _agreement(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64]) -> float:
+        """Pixel-weighted mean over parts of the normalised cross-correlation of template and frame.
+
+        Insensitive to a part's gain and offset (shading), near zero for a part that has slipped off its
+        texture; parts with fewer than 20 visible pixels do not count.
+        """
+        n = len(tpl.gain)
+        sw = np.bincount(tpl.part, w, n)
+        ok = sw > 20
+        if not np.any(ok):
+            return 1.0
+        sws = np.maximum(sw, 1e-9)
+        mx = np.bincount(tpl.part, w * tpl.value, n) / sws
+        my = np.bincount(tpl.part, w * val, n) / sws
+        vx = np.bincount(tpl.part, w * tpl.value**2, n) / sws - mx**2
+        vy = np.bincount(tpl.part, w * val**2, n) / sws - my**2
+        cxy = np.bincount(tpl.part, w * tpl.value * val, n) / sws - mx * my
+        ncc = cxy / np.sqrt(np.maximum(vx * vy, 1e-9))
+        return float(np.sum((sw * ncc)[ok]) / np.sum(sw[ok]))
 
     @staticmethod
     def _fit_photometric(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64]) -> None:

@@ -35,6 +35,18 @@ def test_short_sequence_under_full_conditions(body):
     assert np.median(err.px) < 1.5 and err.px.max() < 3.0 and np.median(err.mm) < 40
 
 
+def test_a_track_that_loses_its_performer_is_flagged_lost(body):
+    m = taichi_motion(body, 12)
+    clip = list(frames(body, m, RenderOptions()))
+    # from frame 6 on the performer is gone: another seed's textures, the same motion
+    other = list(frames(body, m, RenderOptions(seed=5)))
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])))
+    res = [tracker.step(f) for f in clip[:6] + other[6:]]
+    assert res[0].confidence == 1.0 and not any(r.lost for r in res[:6])
+    assert min(r.confidence for r in res[1:6]) > 0.8
+    assert all(r.lost for r in res[6:])  # shading alone still correlates a little (same geometry and light)
+
+
 def test_tracking_through_the_shoulder_singularity(body):
     n = 30
     m = taichi_motion(body, n)
