@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pintrack.baselines import FlowFitTracker, StaticTracker
 from pintrack.body import Body
@@ -19,6 +20,43 @@ from pintrack.synth.sequence import frames
 from pintrack.tracker import Tracker, TrackerOptions
 
 METHODS = ("pintrack", "paper-single-solve", "twist-torso", "two-stage-dis", "static")
+
+
+@dataclass(frozen=True)
+class Condition:
+    """How a benchmark sequence is shown: one factor on a clean rendering, or all of them.
+
+    Attributes:
+        name: the row label.
+        shading, noise, moving, jpeg_quality: the renderer's shading, noise (sigma 2 grey levels), moving
+            camera and background, and per-frame JPEG quality (0: none).
+        speed: time factor of the motion.
+        crossing: the procedural motion with both forearms crossing the torso (procedural sequences only).
+    """
+
+    name: str
+    shading: bool = False
+    noise: bool = False
+    moving: bool = False
+    jpeg_quality: int = 0
+    speed: float = 1.0
+    crossing: bool = False
+
+    def render(self, width: int, height: int) -> RenderOptions:
+        """The renderer's options for this condition at a frame size."""
+        return RenderOptions(width=width, height=height, shading=self.shading, noise_sigma=2.0 * self.noise,
+                             background_speed_px=0.7 * self.moving * width / 320, jpeg_quality=self.jpeg_quality)
+
+
+CONDITIONS = (
+    Condition("all", shading=True, noise=True, moving=True, jpeg_quality=75),
+    Condition("clean"),
+    Condition("shading+noise", shading=True, noise=True),
+    Condition("moving camera+bg", moving=True),
+    Condition("lossy (JPEG 15)", jpeg_quality=15),
+    Condition("fast (2x)", speed=2.0),
+    Condition("self-occlusion", crossing=True),
+)
 
 
 def make_tracker(method: str, body: Body, pose: Pose) -> Tracker | FlowFitTracker | StaticTracker:
@@ -46,10 +84,14 @@ class BenchRow:
 
     Attributes:
         sequence, method: labels; frames: number of frames.
+        condition: the condition's name; size: the frame size, e.g. "320x240".
         median_px, worst_px: median and worst over frames of the mean 2D error [px].
         median_mm: median root-relative 3D error [mm]; median_deg: median joint-angle error [deg].
         drift_px_per_frame: slope of a line fitted to the 2D error over frames [px/frame].
         fps: frames per second end to end, decoding included (median over repeats).
+        lost_share: share of frames whose 2D error is over 10 px (scaled by width / 320).
+        flagged_share: share of frames the method itself flagged lost.
+        error_px: (T,) float64 the per-frame 2D error, for plots [px].
     """
 
     sequence: str
@@ -61,17 +103,36 @@ class BenchRow:
     median_deg: float
     drift_px_per_frame: float
     fps: float
+    condition: str = "all"
+    size: str = "320x240"
+    lost_share: float = 0.0
+    flagged_share: float = 0.0
+    error_px: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
 
 
-def sequences(body: Body, n_frames: int, mocap_dir: Path | None) -> list[Motion]:
-    """The benchmark motions: procedural Tai Chi, and each CMU clip in ``mocap_dir`` when it exists."""
-    out = [taichi_motion(body, n_frames)]
-    if mocap_dir is not None and mocap_dir.is_dir() and retargetable(body):
+def sequences(
+    body: Body, n_frames: int, mocap_dir: Path | None, condition: Condition | None = None, width: int = 320,
+) -> list[Motion]:
+    """The benchmark motions: procedural Tai Chi, and each CMU clip in ``mocap_dir`` when it exists.
+
+    Each has ``n_frames`` frames, or as many as a clip holds at the condition's speed when fewer. The
+    performer is 170 px tall at 320 px wide and in proportion at other widths. The camera pans over the
+    procedural motion under a moving condition only; over a clip it always follows the performer (as an
+    operator would), so that the walk stays in the picture. The crossing condition has no clip rows.
+    """
+    cond = condition or CONDITIONS[0]
+    scale = 100.0 * width / 320
+    out = [taichi_motion(body, n_frames, scale_px_per_m=scale, speed=cond.speed, camera_pan=cond.moving,
+                         crossing=cond.crossing)]
+    if mocap_dir is not None and mocap_dir.is_dir() and retargetable(body) and not cond.crossing:
         from pintrack.synth.bvh import read_bvh
         from pintrack.synth.retarget import retarget
 
         for path in sorted(mocap_dir.glob("*.bvh")):
-            out.append(retarget(body, read_bvh(path), n_frames=n_frames, name=path.stem))
+            bvh = read_bvh(path)
+            step = max(int(round(cond.speed / (30.0 * bvh.frame_time))), 1)
+            n = min(n_frames, len(range(1, bvh.motion.shape[0], step)))
+            out.append(retarget(body, bvh, n_frames=n, speed=cond.speed, scale_px_per_m=scale, name=path.stem))
     return out
 
 
@@ -81,51 +142,100 @@ def retargetable(body: Body) -> bool:
     return {"left_shoulder", "right_hip", "left_elbow", "right_knee"} <= names
 
 
-def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repeats: int = 3) -> BenchRow:
-    """Track one rendered motion with one method, end to end: decoding the video file and tracking.
+def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repeats: int = 3,
+            condition: str = "all") -> BenchRow:
+    """Track one rendered motion with one method, end to end (see :func:`run_methods`)."""
+    return run_methods(body, motion, render, (method,), repeats, condition)[0]
 
-    The frames are rendered once into a lossless video file (rendering is not timed); each repeat reads it
-    back with :class:`VideoReader` and tracks it, as ``pintrack track`` does.
+
+def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tuple[str, ...] | list[str],
+                repeats: int = 3, condition: str = "all") -> list[BenchRow]:
+    """Track one rendered motion with each method, end to end: decoding the video file and tracking.
+
+    The frames are rendered once into a lossless video file (rendering is not timed); each repeat of each
+    method reads it back with :class:`VideoReader` and tracks it, as ``pintrack track`` does.
     """
     import tempfile
 
     from pintrack.io import VideoReader
     from pintrack.viz.overlay import VideoWriter
 
-    times, result = [], None
+    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "video.mkv"
         with VideoWriter(path, motion.fps, (render.width, render.height)) as writer:
             for frame in frames(body, motion, render):
                 writer.write(frame)
-        for _ in range(repeats):
-            tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])))
-            t0 = time.perf_counter()
-            res = list(tracker.track(VideoReader(path)))
-            times.append(time.perf_counter() - t0)
-            result = res
-    assert result is not None
+        for method in methods:
+            times: list[float] = []
+            result: list = []
+            for _ in range(repeats):
+                tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])))
+                t0 = time.perf_counter()
+                result = list(tracker.track(VideoReader(path)))
+                times.append(time.perf_counter() - t0)
+            rows.append(_score(body, motion, render, method, condition, result, times))
+    return rows
+
+
+def _score(body: Body, motion: Motion, render: RenderOptions, method: str, condition: str, result: list,
+           times: list[float]) -> BenchRow:
     q = np.array([r.q for r in result])
     s = np.array([r.scale_px_per_m for r in result])
     err = frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
     slope = float(np.polyfit(np.arange(len(err.px)), err.px, 1)[0])
+    lost_px = 10.0 * render.width / 320
     return BenchRow(
         sequence=motion.name, method=method, frames=len(motion), median_px=float(np.median(err.px)),
         worst_px=float(err.px.max()), median_mm=float(np.median(err.mm)), median_deg=float(np.median(err.deg)),
-        drift_px_per_frame=slope, fps=len(motion) / float(np.median(times)),
+        drift_px_per_frame=slope, fps=len(motion) / float(np.median(times)), condition=condition,
+        size=f"{render.width}x{render.height}", lost_share=float(np.mean(err.px > lost_px)),
+        flagged_share=float(np.mean([getattr(r, "lost", False) for r in result])), error_px=err.px,
     )
 
 
 def table(rows: list[BenchRow]) -> str:
     """The rows as a Markdown table."""
-    head = ("| sequence | method | frames | median 2D [px] | worst 2D [px] | median 3D [mm] | median angle [deg] "
-            "| drift [px/frame] | fps |\n|---|---|---|---|---|---|---|---|---|\n")
+    head = ("| sequence | condition | size | method | frames | median 2D [px] | worst 2D [px] | median 3D [mm] "
+            "| median angle [deg] | lost [%] | flagged [%] | drift [px/frame] | fps |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     body = "".join(
-        f"| {r.sequence} | {r.method} | {r.frames} | {r.median_px:.2f} | {r.worst_px:.2f} | {r.median_mm:.1f} | "
-        f"{r.median_deg:.1f} | {r.drift_px_per_frame:+.3f} | {r.fps:.1f} |\n"
+        f"| {r.sequence} | {r.condition} | {r.size} | {r.method} | {r.frames} | {r.median_px:.2f} | {r.worst_px:.2f} "
+        f"| {r.median_mm:.1f} | {r.median_deg:.1f} | {100 * r.lost_share:.0f} | {100 * r.flagged_share:.0f} "
+        f"| {r.drift_px_per_frame:+.3f} | {r.fps:.1f} |\n"
         for r in rows
     )
     return head + body
+
+
+def plot_errors(rows: list[BenchRow], out_dir: Path) -> list[Path]:
+    """One PNG per sequence: 2D error against frame, one line per method, one panel per condition and size."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for seq in dict.fromkeys(r.sequence for r in rows):
+        mine = [r for r in rows if r.sequence == seq]
+        panels = list(dict.fromkeys((r.condition, r.size) for r in mine))
+        fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), squeeze=False, sharex=True)
+        for ax, (cond, size) in zip(axes[:, 0], panels, strict=True):
+            for r in mine:
+                if (r.condition, r.size) == (cond, size):
+                    ax.plot(r.error_px, label=r.method, lw=1)
+            ax.set_title(f"{seq}: {cond}, {size}", fontsize=9)
+            ax.set_ylabel("2D error [px]")
+            ax.set_yscale("log")
+        axes[0, 0].legend(fontsize=7, ncol=3)
+        axes[-1, 0].set_xlabel("frame")
+        fig.tight_layout()
+        path = out_dir / f"{seq}.png"
+        fig.savefig(path, dpi=80)
+        plt.close(fig)
+        written.append(path)
+    return written
 
 
 def memory_profile(n_frames: int, workdir: Path, sample_s: float = 0.5) -> dict[str, float]:

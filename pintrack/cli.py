@@ -187,8 +187,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and print (or write) its Markdown table."""
-    from pintrack.bench import METHODS, retargetable, run_one, sequences, table
-    from pintrack.synth.render import RenderOptions
+    from pintrack.bench import CONDITIONS, METHODS, retargetable, run_methods, sequences, table
 
     if args.memory:
         import tempfile
@@ -207,6 +206,18 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise NameNotFoundError("method", m, METHODS)
     if args.video:
         return _bench_real(args, methods)
+    by_name = {c.name: c for c in CONDITIONS}
+    names = list(by_name) if args.conditions == "every" else args.conditions.split(",")
+    for n in names:
+        if n not in by_name:
+            raise NameNotFoundError("condition", n, by_name)
+    sizes = []
+    for spec in args.sizes.split(","):
+        try:
+            w, h = (int(v) for v in spec.lower().split("x"))
+        except ValueError:
+            raise PintrackError(f"frame size {spec!r} must be WIDTHxHEIGHT, e.g. 320x240") from None
+        sizes.append((w, h))
     body = Body.from_urdf(args.body)
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
@@ -215,15 +226,23 @@ def cmd_bench(args: argparse.Namespace) -> int:
         print("pintrack: note: BVH retargeting needs the default body's joints; procedural motion only",
               file=sys.stderr)
     rows = []
-    render = RenderOptions(width=args.width, height=args.height)
-    for motion in sequences(body, args.frames, mocap):
-        if args.body:  # say which body the row is about
-            motion = dataclasses.replace(motion, name=f"{motion.name} on {Path(args.body).stem}")
-        for method in methods:
-            row = run_one(body, motion, render, method, args.repeats)
-            print(f"{row.sequence:>10} {row.method:>18}: median {row.median_px:.2f} px, worst {row.worst_px:.2f} px, "
-                  f"{row.median_mm:.1f} mm, {row.fps:.1f} fps", file=sys.stderr)
-            rows.append(row)
+    for w, h in sizes:
+        for cname in names:
+            cond = by_name[cname]
+            for motion in sequences(body, args.frames, mocap, cond, w):
+                if args.body:  # say which body the row is about
+                    motion = dataclasses.replace(motion, name=f"{motion.name} on {Path(args.body).stem}")
+                for row in run_methods(body, motion, cond.render(w, h), methods, args.repeats, cond.name):
+                    print(f"{row.sequence:>10} {row.condition:>16} {row.size:>7} {row.method:>18}: median "
+                          f"{row.median_px:.2f} px, worst {row.worst_px:.2f} px, {row.median_mm:.1f} mm, "
+                          f"lost {100 * row.lost_share:.0f} %, {row.fps:.1f} fps", file=sys.stderr, flush=True)
+                    rows.append(row)
+                if args.out:  # a long run keeps what it has measured so far
+                    Path(args.out).write_text(table(rows))
+    if args.plots:
+        from pintrack.bench import plot_errors
+
+        plot_errors(rows, Path(args.plots))
     text = table(rows)
     if args.out:
         Path(args.out).write_text(text)
@@ -373,8 +392,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--frames", type=int, default=90)
     b.add_argument("--repeats", type=int, default=3, help="timing repeats (the median is reported)")
     b.add_argument("--mocap", default=None, help="folder of BVH clips to retarget (e.g. ../shared/data/mocap)")
-    b.add_argument("--width", type=int, default=320)
-    b.add_argument("--height", type=int, default=240)
+    b.add_argument("--sizes", default="320x240", help="comma-separated frame sizes, e.g. 320x240,640x480")
+    b.add_argument("--conditions", default="all",
+                   help="comma-separated conditions, or 'every': all, clean, shading+noise, moving camera+bg, "
+                   "lossy (JPEG 15), fast (2x), self-occlusion")
+    b.add_argument("--plots", default=None, metavar="DIR", help="also write a PNG of error against frame per "
+                   "sequence here")
     b.add_argument("--out", default=None, help="also write the Markdown table here")
     b.add_argument("--methods", default="pintrack,paper-single-solve,twist-torso,two-stage-dis,static",
                    help="comma-separated methods to compare")

@@ -8,7 +8,7 @@ def test_bench_scores_both_methods_and_ours_is_closer(body):
     rows = [run_one(body, m, RenderOptions(), method, repeats=1) for method in ("pintrack", "paper-single-solve")]
     assert rows[0].median_px < rows[1].median_px and rows[0].fps > 0
     text = table(rows)
-    assert text.count("\n") == 4 and "| taichi | pintrack | 15 |" in text
+    assert text.count("\n") == 4 and "| taichi | all | 320x240 | pintrack | 15 |" in text
 
 
 def test_every_baseline_runs_and_holding_the_pose_is_the_floor(body):

@@ -51,6 +51,7 @@ def _standing_height(body: Body) -> float:
 
 def taichi_motion(
     body: Body, n_frames: int = 120, fps: float = 30.0, scale_px_per_m: float = 100.0, speed: float = 1.0,
+    camera_pan: bool = True, crossing: bool = False,
 ) -> Motion:
     """Slow, large 3D arm and torso rotations in the manner of Tai Chi, with camera pan and depth change.
 
@@ -66,6 +67,9 @@ def taichi_motion(
         fps: frame rate [1/s].
         scale_px_per_m: mean projection scale [px/m] (100 px/m: a 1.70 m body is 170 px tall).
         speed: time factor (2 = the same motion twice as fast).
+        camera_pan: the camera pans (the whole scene slides sideways); else it stands still.
+        crossing: strong self-occlusion instead: both forearms sweep across the front of the torso and
+            past each other while the torso turns, hiding much of it and of each other.
     """
     t = speed * np.arange(n_frames) / fps
     w = 2 * np.pi / 6.0
@@ -82,6 +86,12 @@ def taichi_motion(
         angles[f"{side}_hip_abduction"] = 0.12 + 0.05 * np.sin(w * t * 0.5 + ph)
         angles[f"{side}_hip_rotation"] = 0.15 * np.sin(w * t * 0.5 + ph)
         angles[f"{side}_knee_flexion"] = 0.45 + 0.2 * np.sin(w * t + ph + 0.5)
+    if crossing:
+        for side, ph in (("left", 0.0), ("right", np.pi)):
+            angles[f"{side}_shoulder_flexion"] = 1.0 + 0.35 * np.sin(w * t + ph)
+            angles[f"{side}_shoulder_abduction"] = -0.35 + 0.25 * np.sin(w * t * 1.5 + ph)
+            angles[f"{side}_shoulder_rotation"] = -0.55 - 0.45 * np.sin(w * t * 1.5 + ph + 0.5)  # inwards
+            angles[f"{side}_elbow_flexion"] = 1.5 + 0.4 * np.sin(w * t + ph + 1.0)
     q = np.tile(body.neutral(), (n_frames, 1))
     rng = np.random.default_rng(7)
     for i, name in enumerate(body.joint_names):
@@ -99,9 +109,9 @@ def taichi_motion(
     roll = 0.05 * np.sin(w * t * 0.7)
     for k in range(n_frames):
         q[k, 3:7] = root_orientation(yaw[k], pitch[k], roll[k])
-    pan = 0.25 * np.sin(w * t * 0.35)  # camera pan: the whole scene slides in the camera frame
+    pan = 0.25 * np.sin(w * t * 0.35) * camera_pan  # camera pan: the whole scene slides in the camera frame
     q[:, 0] = 0.12 * np.sin(w * t * 0.5) + pan
     q[:, 1] = _standing_height(body) + 0.03 * (angles["left_knee_flexion"] - 0.45)
     q[:, 2] = 3.0
     scale = scale_px_per_m * (1.0 + 0.06 * np.sin(w * t * 0.4))
-    return Motion(q=q, scale=scale, fps=fps, name="taichi")
+    return Motion(q=q, scale=scale, fps=fps, name="crossing" if crossing else "taichi")
