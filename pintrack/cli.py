@@ -102,16 +102,25 @@ def cmd_track(args: argparse.Namespace) -> int:
 def cmd_init(args: argparse.Namespace) -> int:
     """Fit the initial pose to frame 0's 2D keypoints and write INIT.json."""
     from pintrack.io import write_init
-    from pintrack.keypoint_fit import fit_keypoints
-    from pintrack.keypoints import read_keypoint_map, read_keypoints
+    from pintrack.keypoint_fit import FitOptions, fit_keypoints, write_proportions
+    from pintrack.keypoints import keypoint_map_path, read_keypoint_map, read_keypoints
 
     body = Body.from_urdf(args.body)
     check_writable(args.out)
+    if args.fit_proportions:
+        check_writable(args.fit_proportions)
     video = VideoReader(args.video)
     kmap = read_keypoint_map(body, args.keypoint_map)
     track = read_keypoints(args.keypoints, args.clip or Path(args.video).name)
-    fit = fit_keypoints(body, kmap, track.frame(args.frame), video.width, video.height)
-    write_init(args.out, fit.pose, keypoint_rms_px=fit.rms_px, keypoints_used=list(fit.names))
+    options = FitOptions(proportions=bool(args.fit_proportions))
+    fit = fit_keypoints(body, kmap, track.frame(args.frame), video.width, video.height, options)
+    extra: dict[str, object] = {"keypoint_rms_px": fit.rms_px, "keypoints_used": list(fit.names)}
+    if args.fit_proportions:
+        src = Path(args.keypoint_map) if args.keypoint_map else keypoint_map_path(body)
+        urdf = write_proportions(body, fit, args.fit_proportions, src)
+        extra["body"] = str(urdf)
+        print(f"wrote the body with the person's proportions to {urdf} (track with --body {urdf})", file=sys.stderr)
+    write_init(args.out, fit.pose, **extra)
     worst = int(np.argmax(np.linalg.norm(fit.residual_px, axis=1)))
     print(f"fitted {len(fit.names)} keypoints: RMS {fit.rms_px:.2f} px (worst {fit.names[worst]} "
           f"{np.linalg.norm(fit.residual_px[worst]):.1f} px) -> {args.out}", file=sys.stderr)
@@ -370,6 +379,8 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--frame", type=int, default=0, help="keypoint frame to fit (default: 0)")
     i.add_argument("--keypoint-map", default=None,
                    help="where each keypoint sits on the body (default: <urdf stem>.keypoints.json beside it)")
+    i.add_argument("--fit-proportions", default=None, metavar="URDF",
+                   help="also fit segment lengths to the person and write that body here (INIT.json is for it)")
     i.set_defaults(func=cmd_init)
 
     s = sub.add_parser("synth", help="render a synthetic performer with ground truth")

@@ -12,11 +12,18 @@ by its visibility. What one view cannot settle is settled by priors, as residual
 
 The fit starts from a few arm postures and keeps the one with the least cost, since depth ambiguities give
 local minima a single start can fall into.
+
+With ``proportions``, the fit also scales the body to the person: a factor per axis of every joint
+group's offset from its parent (shoulder width and height, hip width, upper-arm, forearm, thigh lengths)
+and of every offset of a keypoint's fixed link (the head on the neck), tied between left and right, held
+near 1 by a prior and within [0.7, 1.4]. :func:`write_proportions` writes the adapted URDF.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -40,12 +47,16 @@ class FitOptions:
         joint_prior_px_per_rad: weight of the pull of each joint angle towards neutral [px/rad].
         torso_prior_px_per_rad: weight of the pull of the root towards facing the camera upright [px/rad].
         depth_m: the root's depth q[2], which the image never shows [m].
+        proportions: also fit the body's segment lengths to the person.
+        proportion_prior_px: weight of the pull of each log length factor towards 0 [px per unit].
     """
 
     min_visibility: float = 0.5
     joint_prior_px_per_rad: float = 8.0
     torso_prior_px_per_rad: float = 20.0
     depth_m: float = 0.0
+    proportions: bool = False
+    proportion_prior_px: float = 40.0
 
 
 @dataclass(frozen=True)
@@ -57,12 +68,37 @@ class KeypointFit:
         names: (M,) the keypoints used.
         residual_px: (M, 2) float64 projected minus detected position of each [px].
         rms_px: root mean square over the used keypoints of the 2D error [px].
+        offsets: with proportions, every scaled offset: (kind "joint" or "frame", Pinocchio index, axis,
+            factor); empty otherwise.
     """
 
     pose: Pose
     names: tuple[str, ...]
     residual_px: NDArray[np.float64]
     rms_px: float
+    offsets: tuple[tuple[str, int, int, float], ...] = ()
+
+
+_SIDE = re.compile(r"left|right", re.IGNORECASE)
+
+
+def _offsets(body: Body, kmap: KeypointMap) -> tuple[list[tuple[str, int, int]], list[int]]:
+    """The scalable offsets (kind, index, axis) and, for each, its parameter (mirror pairs share one)."""
+    model = body.model
+    found: list[tuple[str, int, int, str]] = []
+    for g in body.groups:
+        j = g.joint_ids[0]
+        t = model.jointPlacements[j].translation
+        found += [("joint", j, a, _SIDE.sub("side", g.name)) for a in range(3) if abs(t[a]) > 1e-6]
+    for link in dict.fromkeys(kmap.links):
+        frame = model.frames[model.getFrameId(link)]
+        if model.frames[frame.parentFrame].type == pin.FrameType.FIXED_JOINT:  # a rigid link (the head)
+            t = frame.placement.translation
+            found += [("frame", model.getFrameId(link), a, _SIDE.sub("side", link)) for a in range(3)
+                      if abs(t[a]) > 1e-6]
+    keys: dict[tuple[str, int], int] = {}
+    params = [keys.setdefault((k, a), len(keys)) for _, _, a, k in found]
+    return [(kind, i, a) for kind, i, a, _ in found], params
 
 
 class _Problem:
@@ -71,7 +107,11 @@ class _Problem:
     def __init__(self, body: Body, kmap: KeypointMap, keypoints: Keypoints, width: int, height: int,
                  options: FitOptions) -> None:
         self.body, self.options = body, options
-        self.data = body.model.createData()
+        self.model = pin.Model(body.model)  # a copy: proportions change it, the shared body never
+        self.data = self.model.createData()
+        self.offsets, self.offset_param = _offsets(body, kmap) if options.proportions else ([], [])
+        self.n_factors = max(self.offset_param, default=-1) + 1
+        self.base = [self._translation(kind, i)[a] for kind, i, a in self.offsets]
         self.centre = np.array([width / 2.0, height / 2.0])
         frames, points, targets, weights, names = [], [], [], [], []
         for name, link, point in zip(kmap.names, kmap.links, kmap.points, strict=True):
@@ -81,7 +121,7 @@ class _Problem:
             inside = 0 <= px[0] <= width and 0 <= px[1] <= height
             if vis < options.min_visibility or not inside:
                 continue
-            frames.append(body.model.getFrameId(link))
+            frames.append(self.model.getFrameId(link))
             points.append(point)
             targets.append(px)
             weights.append(vis)
@@ -92,26 +132,48 @@ class _Problem:
         self.sqrt_w = np.sqrt(np.array(weights))
         self.neutral = body.neutral()[7:]
 
+    def _translation(self, kind: str, i: int) -> NDArray[np.float64]:
+        place = self.model.jointPlacements[i] if kind == "joint" else self.model.frames[i].placement
+        return np.asarray(place.translation, dtype=np.float64).copy()
+
+    def set_factors(self, logf: NDArray[np.float64]) -> None:
+        for (kind, i, a), k, base in zip(self.offsets, self.offset_param, self.base, strict=True):
+            if kind == "joint":
+                place = self.model.jointPlacements[i]
+                t = np.array(place.translation)
+                t[a] = base * np.exp(logf[k])
+                self.model.jointPlacements[i] = pin.SE3(place.rotation, t)
+            else:
+                frame = self.model.frames[i]
+                t = np.array(frame.placement.translation)
+                t[a] = base * np.exp(logf[k])
+                frame.placement = pin.SE3(frame.placement.rotation, t)
+                self.model.frames[i] = frame
+
     def q_of(self, x: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
         s = float(np.exp(x[0]))
         q = np.empty(self.body.nq)
         q[0:2] = (x[1:3] - self.centre) / s
         q[2] = self.options.depth_m
         q[3:7] = matrix_to_quat_xyzw(FACING_CAMERA @ rotation_vector_matrix(x[3:6]))
-        q[7:] = x[6:]
+        q[7:] = x[6 : 6 + self.body.nq - 7]
         return q, s
 
     def project(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         q, s = self.q_of(x)
-        pin.framesForwardKinematics(self.body.model, self.data, q)
+        if self.n_factors:
+            self.set_factors(x[len(x) - self.n_factors :])
+        pin.framesForwardKinematics(self.model, self.data, q)
         world = np.array([self.data.oMf[f].act(p) for f, p in zip(self.frames, self.points, strict=True)])
         return s * world.reshape(-1, 3)[:, :2] + self.centre
 
     def residuals(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         image = ((self.project(x) - self.targets) * self.sqrt_w[:, None]).ravel()
-        joints = self.options.joint_prior_px_per_rad * (x[6:] - self.neutral)
+        n = self.body.nq - 7
+        joints = self.options.joint_prior_px_per_rad * (x[6 : 6 + n] - self.neutral)
         torso = self.options.torso_prior_px_per_rad * x[3:6]
-        return np.concatenate([image, joints, torso])
+        factors = self.options.proportion_prior_px * x[6 + n :]
+        return np.concatenate([image, joints, torso, factors])
 
 
 def _starts(body: Body, problem: _Problem) -> list[NDArray[np.float64]]:
@@ -155,16 +217,68 @@ def fit_keypoints(
         raise KeypointError(f"only {len(problem.names)} keypoints are visible and on the body "
                             f"({', '.join(problem.names) or 'none'}); a pose needs at least 3")
     n = body.nq - 7
-    lower = np.concatenate([[-np.inf] * 6, body.lower])
-    upper = np.concatenate([[np.inf] * 6, body.upper])
+    nf = problem.n_factors
+    lower = np.concatenate([[-np.inf] * 6, body.lower, np.full(nf, np.log(0.7))])
+    upper = np.concatenate([[np.inf] * 6, body.upper, np.full(nf, np.log(1.4))])
     best = None
     for x0 in _starts(body, problem):
+        x0 = np.concatenate([x0, np.zeros(nf)])
         x0 = np.clip(x0, lower + 1e-9, upper - 1e-9)
         sol = least_squares(problem.residuals, x0, bounds=(lower, upper), x_scale="jac", max_nfev=400)
         if best is None or sol.cost < best.cost:
             best = sol
-    assert best is not None and len(best.x) == n + 6
+    assert best is not None and len(best.x) == n + 6 + nf
     q, s = problem.q_of(best.x)
     residual = problem.project(best.x) - problem.targets
     rms = float(np.sqrt(np.mean(np.sum(residual**2, axis=1))))
-    return KeypointFit(Pose(q=body.clip(q), scale_px_per_m=s), problem.names, residual, rms)
+    factors = np.exp(best.x[6 + n :])
+    offsets = tuple((kind, i, a, float(factors[k]))
+                    for (kind, i, a), k in zip(problem.offsets, problem.offset_param, strict=True))
+    return KeypointFit(Pose(q=body.clip(q), scale_px_per_m=s), problem.names, residual, rms, offsets)
+
+
+def write_proportions(body: Body, fit: KeypointFit, dst: str | Path, kmap_src: Path | None = None) -> Path:
+    """Write the body's URDF with the fit's proportions (and its keypoint map beside it).
+
+    Each scaled offset scales its URDF joint's origin; the geometry of the link it starts from stretches by
+    the mean factor per axis of the offsets leaving that link (geometry with a rotated origin is kept).
+
+    Args:
+        body: the body the fit was made on.
+        fit: a fit made with ``FitOptions(proportions=True)``.
+        dst: the URDF to write.
+        kmap_src: the keypoint map to copy beside it (default: the body's).
+
+    Raises:
+        KeypointError: the fit has no proportions.
+    """
+    from pintrack.keypoints import keypoint_map_path
+    from pintrack.proportions import scale_links
+
+    if not fit.offsets:
+        raise KeypointError("the fit has no proportions: fit with FitOptions(proportions=True)")
+    model = body.model
+    joints: dict[str, list[float]] = {}
+    links: dict[str, list[list[float]]] = {}
+    for kind, i, a, f in fit.offsets:
+        if kind == "joint":
+            name, parent = model.names[i], model.frames[model.getFrameId(model.names[i])].parentFrame
+            parent_link = _link_of_frame(model, parent)
+        else:
+            fixed = model.frames[model.frames[i].parentFrame]  # the URDF fixed joint's frame
+            name, parent_link = str(fixed.name), _link_of_frame(model, fixed.parentFrame)
+        joints.setdefault(name, [1.0, 1.0, 1.0])[a] = f
+        links.setdefault(parent_link, [[], [], []])[a].append(f)
+    link_factors = {k: [float(np.mean(v)) if v else 1.0 for v in axes] for k, axes in links.items()}
+    out = scale_links(body.path, dst, joints, link_factors)
+    src = kmap_src or keypoint_map_path(body)
+    if src.is_file():
+        out.with_suffix(".keypoints.json").write_text(src.read_text())
+    return out
+
+
+def _link_of_frame(model: pin.Model, frame_id: int) -> str:
+    """The BODY frame (link) a frame belongs to: walks up through joint frames."""
+    while model.frames[frame_id].type != pin.FrameType.BODY:
+        frame_id = model.frames[frame_id].parentFrame
+    return str(model.frames[frame_id].name)

@@ -158,6 +158,13 @@ def test_init_from_keypoints_then_track(sequence, tmp_path, body):
     out = tmp_path / "r.npz"
     assert main(["track", str(sequence / "video.mkv"), "--init", str(init), "--out", str(out), "--quiet"]) == 0
     assert read_result(out)["q"].shape == truth["q"].shape
+    urdf = tmp_path / "person.urdf"
+    proc = _run("init", str(sequence / "video.mkv"), "--keypoints", str(kp), "--out", str(init),
+                "--fit-proportions", str(urdf))
+    assert proc.returncode == 0 and urdf.is_file() and urdf.with_suffix(".keypoints.json").is_file(), proc.stderr
+    assert json.loads(init.read_text())["body"] == str(urdf)
+    assert main(["track", str(sequence / "video.mkv"), "--init", str(init), "--out", str(out), "--body", str(urdf),
+                 "--quiet"]) == 0
     for args, message in [
         (["init", str(sequence / "video.mkv"), "--keypoints", str(tmp_path / "no.json"), "--out", str(init)],
          "not found"),

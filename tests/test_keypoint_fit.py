@@ -68,3 +68,27 @@ def test_real_frame_0_landmarks_are_reproduced_within_8_px_rms(body, clip):
     track = read_keypoints(shared_or_skip("video/mediapipe_landmarks.json"), clip)
     fit = fit_keypoints(body, read_keypoint_map(body), track.frame(0), track.width, track.height)
     assert fit.rms_px <= 8.0 and len(fit.names) >= 12
+
+
+def test_proportions_are_fitted_and_written_as_a_body(body, tmp_path):
+    from pintrack.body import Body
+    from pintrack.keypoint_fit import FitOptions, write_proportions
+    from pintrack.proportions import scale_links
+
+    # a person with narrower shoulders and longer upper arms than the default body
+    joints = {f"{s}_shoulder_flexion": [1.0, 0.88, 1.0] for s in ("left", "right")}
+    joints |= {f"{s}_elbow_flexion": [1.0, 1.0, 1.12] for s in ("left", "right")}
+    person = Body.from_urdf(scale_links(body.path, tmp_path / "person.urdf", joints, {}))
+    kmap = read_keypoint_map(body)
+    q = body.neutral()  # arms hanging in the image plane: their lengths are seen in full
+    q[3:7] = matrix_to_quat_xyzw(FACING_CAMERA)
+    kp = _keypoints(person, kmap, q, 300.0, np.random.default_rng(4))
+    plain = fit_keypoints(body, kmap, kp, *SIZE)
+    fit = fit_keypoints(body, kmap, kp, *SIZE, FitOptions(proportions=True))
+    assert fit.rms_px < 1.5 < plain.rms_px
+    factor = {(body.model.names[i], a): f for kind, i, a, f in fit.offsets if kind == "joint"}
+    assert factor[("left_shoulder_flexion", 1)] == pytest.approx(0.88, abs=0.03)
+    assert factor[("right_elbow_flexion", 2)] == pytest.approx(1.12, abs=0.03)
+    adapted = Body.from_urdf(write_proportions(body, fit, tmp_path / "fitted.urdf"))
+    refit = fit_keypoints(adapted, read_keypoint_map(adapted), kp, *SIZE)
+    assert refit.rms_px < 1.5 and adapted.nq == body.nq
