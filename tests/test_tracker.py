@@ -73,3 +73,16 @@ def test_bad_initial_pose_and_frame_size_are_refused(body):
     tr.step(np.zeros((240, 320, 3), np.uint8))
     with pytest.raises(VideoError, match="began at 320x240"):
         tr.step(np.zeros((200, 320, 3), np.uint8))
+
+
+def test_parts_below_the_picture_are_held_and_the_rest_is_tracked(body):
+    m = taichi_motion(body, 16, scale_px_per_m=220.0)  # close up: the legs leave the 320x240 picture
+    m = Motion(q=m.q.copy(), scale=m.scale, fps=m.fps, name="close")
+    m.q[:, 1] += 0.5  # the camera looks at the chest: the hips at the bottom edge, knees and calves below it
+    res, err = _track(body, m, RenderOptions())
+    legs = [body.joint_index(n) for n in body.joint_names if "knee" in n]
+    q = np.array([r.q for r in res])
+    assert np.all(np.isfinite(q))
+    assert np.max(np.abs(q[:, 7:][:, legs] - q[0, 7:][legs])) < 0.2  # no pixels: held, not flung
+    held = frame_errors(body, m.q, m.scale, np.repeat(m.q[:1], len(m), 0), np.repeat(m.scale[:1], len(m)), (320, 240))
+    assert held.px[-1] > 3.0 and err.px[-1] < 0.5 * held.px[-1]
