@@ -72,10 +72,10 @@ def motion_model(
     o = np.asarray(q[:3], dtype=np.float64)
     lin[1, 0] = 1.0
     lin[2, 1] = 1.0
-    for k in range(3):
-        e = np.eye(3)[k]
-        lin[3 + k] = 0.0 if twist_torso else np.cross(o, e)
-        ang[3 + k] = e
+    # the twist of a rotation about camera axis e_k through point o is (o x e_k, e_k), and o x e_k is
+    # column k of skew(o): written out, as np.cross costs more than the whole product for 3-vectors
+    lin[3:6] = 0.0 if twist_torso else _skew(o).T
+    ang[3:6] = np.eye(3)
     for j in range(2, model.njoints):
         iv = model.idx_vs[j]
         jac = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)
@@ -85,12 +85,11 @@ def motion_model(
         for g in body.groups:
             if not g.spherical:
                 continue
-            c = data.oMi[g.joint_ids[0]].translation
+            sk = _skew(np.asarray(data.oMi[g.joint_ids[0]].translation))
             for k, j in enumerate(g.joint_ids):
                 iv = model.idx_vs[j]
-                e = np.eye(3)[k]
-                lin[iv] = np.cross(c, e)
-                ang[iv] = e
+                lin[iv] = sk[:, k]
+                ang[iv] = np.eye(3)[k]
     active = np.zeros((len(body.parts), n), dtype=bool)
     active[:, :N_ROOT] = True
     for k, part in enumerate(body.parts):
@@ -98,6 +97,11 @@ def motion_model(
             if j >= 2:
                 active[k, model.idx_vs[j]] = True
     return MotionModel(linear=lin, angular=ang, active=active)
+
+
+def _skew(v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(3, 3) matrix of the cross product with v (3,): skew(v) @ x == v x x."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 def pixel_flow(

@@ -68,7 +68,9 @@ def decompose(
         upper: (3,) upper limits [rad].
     """
     b = group.axes
-    c = np.column_stack([b[:, 0], b[:, 1], np.cross(b[:, 0], b[:, 1])])
+    b1, b2 = b[:, 0], b[:, 1]
+    c = np.column_stack([b1, b2, [b1[1] * b2[2] - b1[2] * b2[1], b1[2] * b2[0] - b1[0] * b2[2],
+                                  b1[0] * b2[1] - b1[1] * b2[0]]])
     lam = float(np.sign(b[:, 2] @ c[:, 2]))
     m = c.T @ rotation @ group.offset.T @ c
     s2 = float(np.clip(m[0, 2], -1.0, 1.0))
@@ -112,13 +114,30 @@ def _nearest_within_limits(
 
     Near the singularity an in-limit rotation can decompose into out-of-limit angles (q1 and q3 trade
     against each other); clipping them would turn the limb. A bounded least squares on the rotation finds
-    the in-limit angles of (nearly) the same rotation instead.
+    the in-limit angles of (nearly) the same rotation instead: projected Gauss-Newton with a
+    finite-difference Jacobian, a few hundred microseconds where a general solver costs ten milliseconds
+    for these three unknowns.
     """
-    from scipy.optimize import least_squares
 
     def resid(a: NDArray[np.float64]) -> NDArray[np.float64]:
         return (group_rotation(group, a) - rotation).ravel()
 
     lo = np.minimum(lower, upper - 1e-9)
-    sol = least_squares(resid, np.clip(start, lo, upper), bounds=(lo, upper), xtol=1e-10, ftol=1e-10)
-    return np.asarray(sol.x, dtype=np.float64)
+    a = np.clip(start, lo, upper)
+    r = resid(a)
+    eps = 1e-7
+    for _ in range(30):
+        jac = np.column_stack([(resid(a + eps * np.eye(3)[k]) - r) / eps for k in range(3)])
+        # coordinates held at a bound with the step pushing outwards are fixed for this step
+        step = np.linalg.lstsq(jac, -r, rcond=None)[0]
+        free = ~(((a <= lo) & (step < 0)) | ((a >= upper) & (step > 0)))
+        if not np.any(free):
+            break
+        step = np.zeros(3)
+        step[free] = np.linalg.lstsq(jac[:, free], -r, rcond=None)[0]
+        trial = np.clip(a + step, lo, upper)
+        r_trial = resid(trial)
+        if r_trial @ r_trial >= r @ r - 1e-18:
+            break
+        a, r = trial, r_trial
+    return np.asarray(a, dtype=np.float64)

@@ -23,7 +23,7 @@ from pintrack.constraints import MotionModel, constraint_rows, motion_model, pix
 from pintrack.errors import InitError, VideoError
 from pintrack.image import Level, pyramid
 from pintrack.pose import Pose, apply_step
-from pintrack.raster import interior_mask, rasterize
+from pintrack.raster import Raster, interior_mask, rasterize
 
 
 @dataclass(frozen=True)
@@ -128,13 +128,9 @@ class _Template:
 
 
 def _world_points(body: Body, data: pin.Data, tpl: _Template) -> NDArray[np.float64]:
-    out = np.empty_like(tpl.local)
-    joint_of = np.array([p.joint_id for p in body.parts])
-    for k in np.unique(tpl.part):
-        sel = tpl.part == k
-        m = data.oMi[int(joint_of[k])]
-        out[sel] = tpl.local[sel] @ m.rotation.T + m.translation
-    return out
+    rots = np.array([data.oMi[p.joint_id].rotation for p in body.parts])
+    trans = np.array([data.oMi[p.joint_id].translation for p in body.parts])
+    return np.asarray(np.einsum("nij,nj->ni", rots[tpl.part], tpl.local) + trans[tpl.part])
 
 
 class Tracker:
@@ -221,9 +217,10 @@ class Tracker:
         pose = self.pose
         stats = (0.0, 1.0, 0, 1.0)
         for lv in reversed(range(levels)):
-            tpls = [self._template(self._prev[lv], lv, self.pose)]
+            ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
+            tpls = [self._template(self._prev[lv], lv, self.pose, ras)]
             if self._keys is not None:
-                tpls.append(self._visible(self._keys[lv], lv, self.pose))
+                tpls.append(self._visible(self._keys[lv], lv, self.pose, ras))
             pose, stats = self._align(pyr[lv], lv, pose, tpls, opts.iterations)
         self.pose = pose
         self._prev = pyr
@@ -246,12 +243,15 @@ class Tracker:
         assert self._size is not None
         return Camera(self._size[1], self._size[0], pose.scale_px_per_m).at_level(level)
 
-    def _template(self, img: Level, level: int, pose: Pose, weight: float = 1.0) -> _Template:
+    def _raster(self, level: int, pose: Pose) -> Raster:
+        """The body rasterised at ``pose`` on level ``level`` (leaves ``self._data`` at that pose)."""
+        centres, rots = self.body.part_poses(pose.q, self._data)
+        return rasterize(self._camera(level, pose), centres, rots, np.array([p.semi_axes for p in self.body.parts]))
+
+    def _template(self, img: Level, level: int, pose: Pose, ras: Raster | None = None) -> _Template:
         body, opts = self.body, self.options
-        cam = self._camera(level, pose)
-        centres, rots = body.part_poses(pose.q, self._data)
-        semi = np.array([p.semi_axes for p in body.parts])
-        ras = rasterize(cam, centres, rots, semi)
+        if ras is None:
+            ras = self._raster(level, pose)
         facing = -ras.normal_z > opts.min_facing
         margin = max(1, opts.margin >> level)
         ok = interior_mask(ras.part_id, margin) & facing
@@ -275,17 +275,16 @@ class Tracker:
             m = self._data.oMi[body.parts[k].joint_id]
             local[sel] = (pts[sel] - m.translation) @ m.rotation
         samp = img.at_pixels(rows, cols).astype(np.float64)
-        w = np.full(len(rows), weight) * np.clip(-ras.normal_z[rows, cols], 0, 1)
+        w = np.clip(-ras.normal_z[rows, cols], 0, 1).astype(np.float64)
         n = len(body.parts)
         return _Template(part, local, samp[:, 0], samp[:, 1:], w, np.ones(n), np.zeros(n))
 
-    def _visible(self, key: _Template, level: int, pose: Pose) -> _Template:
-        """The keyframe pixels not hidden at the current pose (z-buffer test against a fresh raster)."""
+    def _visible(self, key: _Template, level: int, pose: Pose, ras: Raster | None = None) -> _Template:
+        """The keyframe pixels not hidden at the current pose (z-buffer test against the raster at ``pose``)."""
         body = self.body
         cam = self._camera(level, pose)
-        centres, rots = body.part_poses(pose.q, self._data)
-        semi = np.array([p.semi_axes for p in body.parts])
-        ras = rasterize(cam, centres, rots, semi)
+        if ras is None:
+            ras = self._raster(level, pose)
         pts = _world_points(body, self._data, key)
         uv = cam.project(pts)
         c = np.floor(uv[:, 0]).astype(np.intp)
