@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -92,6 +92,7 @@ class BenchRow:
         lost_share: share of frames whose 2D error is over 10 px (scaled by width / 320).
         flagged_share: share of frames the method itself flagged lost.
         error_px: (T,) float64 the per-frame 2D error, for plots [px].
+        peak_mb: peak traced memory of one run [MB] (nan when not measured).
     """
 
     sequence: str
@@ -108,6 +109,7 @@ class BenchRow:
     lost_share: float = 0.0
     flagged_share: float = 0.0
     error_px: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
+    peak_mb: float = float("nan")
 
 
 def sequences(
@@ -149,11 +151,13 @@ def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repe
 
 
 def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tuple[str, ...] | list[str],
-                repeats: int = 3, condition: str = "all") -> list[BenchRow]:
+                repeats: int = 3, condition: str = "all", peak_memory: bool = False) -> list[BenchRow]:
     """Track one rendered motion with each method, end to end: decoding the video file and tracking.
 
     The frames are rendered once into a lossless video file (rendering is not timed); each repeat of each
-    method reads it back with :class:`VideoReader` and tracks it, as ``pintrack track`` does.
+    method reads it back with :class:`VideoReader` and tracks it, as ``pintrack track`` does. With
+    ``peak_memory``, one more untimed run per method is traced (tracemalloc, which sees numpy's buffers)
+    for its peak allocation.
     """
     import tempfile
 
@@ -174,8 +178,28 @@ def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tupl
                 t0 = time.perf_counter()
                 result = list(tracker.track(VideoReader(path)))
                 times.append(time.perf_counter() - t0)
-            rows.append(_score(body, motion, render, method, condition, result, times))
+            row = _score(body, motion, render, method, condition, result, times)
+            if peak_memory:
+                row = replace(row, peak_mb=_traced_peak_mb(method, body, motion, path))
+            rows.append(row)
     return rows
+
+
+def _traced_peak_mb(method: str, body: Body, motion: Motion, path: Path) -> float:
+    """Peak traced allocation [MB] of one tracking run (the results kept as the CLI keeps them)."""
+    import tracemalloc
+
+    from pintrack.io import VideoReader
+
+    tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])))
+    tracemalloc.start()
+    try:
+        kept = [r for r in tracker.track(VideoReader(path))]
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    del kept
+    return peak / 2**20
 
 
 def _score(body: Body, motion: Motion, render: RenderOptions, method: str, condition: str, result: list,
@@ -197,12 +221,12 @@ def _score(body: Body, motion: Motion, render: RenderOptions, method: str, condi
 def table(rows: list[BenchRow]) -> str:
     """The rows as a Markdown table."""
     head = ("| sequence | condition | size | method | frames | median 2D [px] | worst 2D [px] | median 3D [mm] "
-            "| median angle [deg] | lost [%] | flagged [%] | drift [px/frame] | fps |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+            "| median angle [deg] | lost [%] | flagged [%] | drift [px/frame] | fps | peak memory [MB] |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     body = "".join(
         f"| {r.sequence} | {r.condition} | {r.size} | {r.method} | {r.frames} | {r.median_px:.2f} | {r.worst_px:.2f} "
         f"| {r.median_mm:.1f} | {r.median_deg:.1f} | {100 * r.lost_share:.0f} | {100 * r.flagged_share:.0f} "
-        f"| {r.drift_px_per_frame:+.3f} | {r.fps:.1f} |\n"
+        f"| {r.drift_px_per_frame:+.3f} | {r.fps:.1f} | {'-' if np.isnan(r.peak_mb) else f'{r.peak_mb:.0f}'} |\n"
         for r in rows
     )
     return head + body

@@ -241,7 +241,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
             for motion in sequences(body, args.frames, mocap, cond, w):
                 if args.body:  # say which body the row is about
                     motion = dataclasses.replace(motion, name=f"{motion.name} on {Path(args.body).stem}")
-                for row in run_methods(body, motion, cond.render(w, h), methods, args.repeats, cond.name):
+                for row in run_methods(body, motion, cond.render(w, h), methods, args.repeats, cond.name,
+                                       args.peak_memory):
                     print(f"{row.sequence:>10} {row.condition:>16} {row.size:>7} {row.method:>18}: median "
                           f"{row.median_px:.2f} px, worst {row.worst_px:.2f} px, {row.median_mm:.1f} mm, "
                           f"lost {100 * row.lost_share:.0f} %, {row.fps:.1f} fps", file=sys.stderr, flush=True)
@@ -409,6 +410,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "lossy (JPEG 15), fast (2x), self-occlusion")
     b.add_argument("--plots", default=None, metavar="DIR", help="also write a PNG of error against frame per "
                    "sequence here")
+    b.add_argument("--peak-memory", action="store_true",
+                   help="also trace each method's peak memory (one more untimed run each)")
     b.add_argument("--out", default=None, help="also write the Markdown table here")
     b.add_argument("--methods", default="pintrack,paper-single-solve,twist-torso,two-stage-dis,static",
                    help="comma-separated methods to compare")

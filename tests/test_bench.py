@@ -16,3 +16,19 @@ def test_every_baseline_runs_and_holding_the_pose_is_the_floor(body):
     rows = {meth: run_one(body, m, RenderOptions(), meth, repeats=1) for meth in METHODS}
     assert rows["static"].median_px > rows["pintrack"].median_px
     assert rows["static"].median_px > rows["two-stage-dis"].median_px
+
+
+def test_conditions_sizes_and_plots_from_the_command_line(tmp_path):
+    from pintrack.cli import main
+
+    out, plots = tmp_path / "b.md", tmp_path / "plots"
+    assert main(["bench", "--frames", "6", "--repeats", "1", "--methods", "pintrack,static", "--conditions",
+                 "clean,fast (2x),self-occlusion", "--sizes", "160x120", "--plots", str(plots), "--out", str(out),
+                 "--peak-memory"]) == 0
+    text = out.read_text()
+    for row in ("| taichi | clean | 160x120 | pintrack | 6 |", "| taichi | fast (2x) | 160x120 | static | 6 |",
+                "| crossing | self-occlusion | 160x120 | pintrack | 6 |"):
+        assert row in text
+    assert sorted(p.name for p in plots.iterdir()) == ["crossing.png", "taichi.png"]
+    assert " - |" not in text  # every row has its peak memory
+    assert main(["bench", "--conditions", "sunny"]) == 2
