@@ -15,10 +15,10 @@ from numpy.typing import NDArray
 
 from pintrack.body import Body
 from pintrack.camera import Camera
-from pintrack.constraints import motion_model, pixel_flow
+from pintrack.flowfit import flow_step
 from pintrack.image import to_grey
 from pintrack.pose import Pose, apply_step
-from pintrack.raster import interior_mask, rasterize
+from pintrack.raster import rasterize
 from pintrack.tracker import FrameResult
 
 
@@ -63,18 +63,5 @@ class FlowFitTracker:
         cam = Camera(grey.shape[1], grey.shape[0], pose.scale_px_per_m)
         centres, rots = body.part_poses(pose.q, data)
         ras = rasterize(cam, centres, rots, np.array([p.semi_axes for p in body.parts]))
-        rows, cols = np.nonzero(interior_mask(ras.part_id, 1))
-        if len(rows) == 0:
-            return pose
-        if len(rows) > self._max_points:
-            pick = np.sort(self._rng.choice(len(rows), self._max_points, replace=False))
-            rows, cols = rows[pick], cols[pick]
-        part = ras.part_id[rows, cols].astype(np.intp)
-        motion = motion_model(body, data, pose.q)
-        jac = pixel_flow(motion, ras.points[rows, cols], part, cam.scale_px_per_m, cam.centre)
-        a = jac.reshape(-1, jac.shape[2])
-        b = flow_img[rows, cols].astype(np.float64).reshape(-1)
-        hess = a.T @ a
-        reg = 1e-3 * np.diag(np.diag(hess)) + 1e-6 * np.mean(np.diag(hess)) * np.eye(len(hess))
-        step = np.linalg.solve(hess + reg, a.T @ b)
-        return apply_step(body, data, pose, step)
+        step = flow_step(body, data, pose.q, cam, ras, flow_img, self._rng, self._max_points, reweight=1)
+        return pose if step is None else apply_step(body, data, pose, step)

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, replace
+from typing import Any
 
+import cv2
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
@@ -21,6 +23,7 @@ from pintrack.body import Body
 from pintrack.camera import Camera
 from pintrack.constraints import MotionModel, constraint_rows, motion_model, pixel_flow
 from pintrack.errors import InitError, VideoError
+from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
@@ -55,6 +58,9 @@ class TrackerOptions:
         min_part_pixels: a part with fewer template pixels than this at the full margin uses a margin of one.
         min_evidence: a joint parameter whose parts have less than this many (weighted) template pixels at
             full resolution (a quarter of it per coarser level) is held for the step.
+        flow_init: start each frame from the pose predicted by dense optical flow (OpenCV's DIS) fitted
+            at the body's pixels, instead of from the last pose: a wider reach for fast, weakly textured
+            limbs (real video), at some cost in time.
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -78,6 +84,16 @@ class TrackerOptions:
     min_part_pixels: int = 30
     twist_torso: bool = False
     lost_confidence: float = 0.7
+    flow_init: bool = False
+
+    @classmethod
+    def flow(cls) -> TrackerOptions:
+        """For real video: each frame starts from the pose that dense optical flow (DIS) predicts.
+
+        On the real clips of ../shared/data/video (fast hands, plain clothes) this cuts the elbow and wrist
+        error by a third or more; on the textured synthetic sequences it does not help (see BENCHMARKS.md).
+        """
+        return cls(flow_init=True)
 
     @classmethod
     def paper(cls) -> TrackerOptions:
@@ -172,6 +188,8 @@ class Tracker:
         self._keys: list[_Template] | None = None
         self._size: tuple[int, int] | None = None
         self._index = -1
+        self._prev_grey: NDArray[np.uint8] | None = None
+        self._dis: Any = None  # cv2.DISOpticalFlow, made on first use
         self._rng = np.random.default_rng(0)
         ends = []
         for k, p in enumerate(body.parts):
@@ -210,11 +228,17 @@ class Tracker:
         self._index += 1
         if self._prev is None:
             self._check_in_view(pyr[0])
+            if opts.flow_init:
+                self._prev_grey = np.clip(pyr[0].stack[:, :, 0], 0, 255).astype(np.uint8)
             self._prev = pyr
             if opts.keyframe_weight > 0:
                 self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(levels)]
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
+        grey = np.clip(pyr[0].stack[:, :, 0], 0, 255).astype(np.uint8) if opts.flow_init else None
         pose = self.pose
+        if grey is not None and self._prev_grey is not None:
+            pose = self._flow_prediction(self._prev_grey, grey, pose)
+        self._prev_grey = grey
         stats = (0.0, 1.0, 0, 1.0)
         for lv in reversed(range(levels)):
             ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
@@ -227,6 +251,24 @@ class Tracker:
         residual, inliers, n_pixels, confidence = stats
         return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, residual, inliers, n_pixels, confidence,
                            confidence < opts.lost_confidence)
+
+    def _flow_prediction(self, prev: NDArray[np.uint8], grey: NDArray[np.uint8], pose: Pose) -> Pose:
+        """The pose moved by the articulated motion that best explains dense optical flow (DIS) at its pixels.
+
+        DIS searches patches coarse to fine over many levels, so it follows motions of tens of pixels per
+        frame and fills flat regions by variational smoothing: wider reach than brightness constancy on a
+        two- or three-level pyramid, less precise. Its flow at the body's pixels (robustly weighted, since
+        it smooths across occlusions) gives the starting pose that the photometric solve then refines.
+        """
+        if self._dis is None:
+            self._dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM)  # type: ignore[attr-defined]
+        flow = self._dis.calc(prev, grey, None)
+        opts = self.options
+        step = flow_step(self.body, self._data, pose.q, self._camera(0, pose), self._raster(0, pose), flow,
+                         self._rng, opts.max_points, 3, opts.reparam, opts.twist_torso)
+        if step is None:
+            return pose
+        return apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso)
 
     def _check_in_view(self, img: Level) -> None:
         """Refuse an initial pose that shows no part of the body in the first frame."""

@@ -47,6 +47,12 @@ def test_a_track_that_loses_its_performer_is_flagged_lost(body):
     assert all(r.lost for r in res[6:])  # shading alone still correlates a little (same geometry and light)
 
 
+def test_the_flow_started_tracker_tracks_a_short_sequence(body):
+    m = taichi_motion(body, 20)
+    _, err = _track(body, m, RenderOptions(), TrackerOptions.flow())
+    assert np.median(err.px) < 2.0 and err.px.max() < 4.0
+
+
 def test_tracking_through_the_shoulder_singularity(body):
     n = 30
     m = taichi_motion(body, n)
