@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pintrack.body import Body
-from pintrack.errors import InitError, ResultError, VideoError
+from pintrack.errors import InitError, PintrackError, ResultError, VideoError
 from pintrack.pose import Pose
 
 # FFmpeg's own log lines ("File ended prematurely") would break the one-line error contract; our
@@ -80,6 +80,27 @@ def _number(value: Any, what: str) -> float:
     return out
 
 
+def read_json(path: str | Path, what: str, error: type[PintrackError], missing_hint: str = "") -> Any:
+    """The JSON document in a file, or one clear error naming ``what`` it is and what went wrong.
+
+    Args:
+        path: the file.
+        what: how to name it in the message (e.g. "init file").
+        error: the exception class to raise.
+        missing_hint: appended to the not-found message.
+
+    Raises:
+        error: the file is missing or is not valid JSON.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise error(f"{what} {str(p)!r} not found{missing_hint}")
+    try:
+        return json.loads(p.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise error(f"{what} {str(p)!r} is not valid JSON: {exc}") from None
+
+
 def read_init(path: str | Path, body: Body) -> Pose:
     """Read an initial pose ``{"q": [nq numbers], "scale": s}``.
 
@@ -87,12 +108,7 @@ def read_init(path: str | Path, body: Body) -> Pose:
         InitError: missing file, bad JSON, wrong length, non-finite values or a non-positive scale.
     """
     p = Path(path)
-    if not p.is_file():
-        raise InitError(f"init file {str(p)!r} not found")
-    try:
-        doc = json.loads(p.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InitError(f"init file {str(p)!r} is not valid JSON: {exc}") from None
+    doc = read_json(p, "init file", InitError)
     if not isinstance(doc, dict) or "q" not in doc or "scale" not in doc:
         raise InitError(f"init file {str(p)!r} must be an object with 'q' and 'scale'")
     if not isinstance(doc["q"], list):

@@ -18,7 +18,6 @@ any body's map is looked up beside its URDF as ``<urdf stem>.keypoints.json``, s
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ from numpy.typing import NDArray
 
 from pintrack.body import Body
 from pintrack.errors import KeypointError, NameNotFoundError
+from pintrack.io import read_json
 
 MEDIAPIPE_33 = (
     "nose", "left_eye_inner", "left_eye", "left_eye_outer", "right_eye_inner", "right_eye", "right_eye_outer",
@@ -169,12 +169,7 @@ def read_keypoints(path: str | Path, clip: str | None = None) -> KeypointTrack:
     """
     p = Path(path)
     where = f"keypoint file {str(p)!r}"
-    if not p.is_file():
-        raise KeypointError(f"{where} not found")
-    try:
-        doc = json.loads(p.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise KeypointError(f"{where} is not valid JSON: {exc}") from None
+    doc = read_json(p, "keypoint file", KeypointError)
     if isinstance(doc, list):
         return _coco_track(doc, where)
     if not isinstance(doc, dict):
@@ -256,12 +251,7 @@ def read_keypoint_map(body: Body, path: str | Path | None = None) -> KeypointMap
     """
     p = keypoint_map_path(body) if path is None else Path(path)
     where = f"keypoint map {str(p)!r}"
-    if not p.is_file():
-        raise KeypointError(f"{where} not found; give the body's map with --keypoint-map")
-    try:
-        doc = json.loads(p.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise KeypointError(f"{where} is not valid JSON: {exc}") from None
+    doc = read_json(p, "keypoint map", KeypointError, "; give the body's map with --keypoint-map")
     if not isinstance(doc, dict) or not doc:
         raise KeypointError(f"{where} must map keypoint names to {{'link': ..., 'point': [x, y, z]}}")
     names, links, points = [], [], []
