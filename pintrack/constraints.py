@@ -160,3 +160,54 @@ def constraint_rows(
             rows[idx] = feats[idx] @ twists[k]
     rows[:, 0] = scale_px_per_m * (ix * x + iy * y)
     return rows
+
+
+def normal_equations(
+    motion: MotionModel,
+    points: NDArray[np.float64],
+    part: NDArray[np.intp],
+    grad: NDArray[np.float64],
+    scale_px_per_m: float,
+    weights: NDArray[np.float64],
+    residual: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``J^T W J`` and ``J^T W r`` of the rows of :func:`constraint_rows`, without forming J.
+
+    Each row is a pixel's six features ``g = s [Ix X + Iy Y, Ix, Iy, -Iy Z, Ix Z, Iy X - Ix Y]`` times its
+    part's (6, n) twist matrix T_k (the scale column, then the twists' rows), so
+    ``J^T W J = sum_k T_k^T (G_k^T W G_k) T_k``: a 6x6 product per pixel instead of an n x n one
+    (n = 28 on the default body), the same sums in another order.
+
+    Args:
+        motion: the twists at the current pose.
+        points: (N, 3) camera-frame surface points [m].
+        part: (N,) part index of each point.
+        grad: (N, 2) image gradient (Ix, Iy) at each point [grey/px].
+        scale_px_per_m: the scale s of the image level [px/m].
+        weights: (N,) weight of each row.
+        residual: (N,) residual of each row [grey].
+
+    Returns:
+        (n, n) float64 normal matrix and (n,) float64 gradient vector.
+    """
+    ix, iy = grad[:, 0], grad[:, 1]
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    feats = scale_px_per_m * np.stack([ix * x + iy * y, ix, iy, -iy * z, ix * z, iy * x - ix * y], axis=1)
+    twists = motion.part_twists()  # (P, 5, n)
+    n = twists.shape[2]
+    hess = np.zeros((n, n))
+    vec = np.zeros(n)
+    fw = feats * weights[:, None]
+    order = np.argsort(part, kind="stable")
+    bounds = np.searchsorted(part[order], np.arange(twists.shape[0] + 1))
+    for k in range(twists.shape[0]):
+        idx = order[bounds[k] : bounds[k + 1]]
+        if not len(idx):
+            continue
+        t = np.zeros((6, n))
+        t[0, 0] = 1.0
+        t[1:] = twists[k]
+        t[1:, 0] = 0.0
+        hess += t.T @ (fw[idx].T @ feats[idx]) @ t
+        vec += t.T @ (fw[idx].T @ residual[idx])
+    return hess, vec

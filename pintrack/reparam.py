@@ -114,20 +114,21 @@ def _nearest_within_limits(
 
     Near the singularity an in-limit rotation can decompose into out-of-limit angles (q1 and q3 trade
     against each other); clipping them would turn the limb. A bounded least squares on the rotation finds
-    the in-limit angles of (nearly) the same rotation instead: projected Gauss-Newton with a
-    finite-difference Jacobian, a few hundred microseconds where a general solver costs ten milliseconds
-    for these three unknowns.
+    the in-limit angles of (nearly) the same rotation instead: projected Gauss-Newton with the analytic
+    Jacobian, a fraction of a millisecond where a general solver costs ten for these three unknowns.
     """
-
-    def resid(a: NDArray[np.float64]) -> NDArray[np.float64]:
-        return (group_rotation(group, a) - rotation).ravel()
-
     lo = np.minimum(lower, upper - 1e-9)
     a = np.clip(start, lo, upper)
-    r = resid(a)
-    eps = 1e-7
-    for _ in range(30):
-        jac = np.column_stack([(resid(a + eps * np.eye(3)[k]) - r) / eps for k in range(3)])
+    r_rot = group_rotation(group, a)
+    r = (r_rot - rotation).ravel()
+    for _ in range(15):
+        # d/dq_k of E(b1 q1) E(b2 q2) E(b3 q3) P is [c_k]x R with c_k = E(b1 q1)..E(b_{k-1} q_{k-1}) b_k
+        jac = np.empty((9, 3))
+        turn = np.eye(3)
+        for k in range(3):
+            c = turn @ group.axes[:, k]
+            jac[:, k] = (np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]]) @ r_rot).ravel()
+            turn = turn @ axis_angle_matrix(group.axes[:, k], float(a[k]))
         # coordinates held at a bound with the step pushing outwards are fixed for this step
         step = np.linalg.lstsq(jac, -r, rcond=None)[0]
         free = ~(((a <= lo) & (step < 0)) | ((a >= upper) & (step > 0)))
@@ -136,8 +137,9 @@ def _nearest_within_limits(
         step = np.zeros(3)
         step[free] = np.linalg.lstsq(jac[:, free], -r, rcond=None)[0]
         trial = np.clip(a + step, lo, upper)
-        r_trial = resid(trial)
+        t_rot = group_rotation(group, trial)
+        r_trial = (t_rot - rotation).ravel()
         if r_trial @ r_trial >= r @ r - 1e-18:
             break
-        a, r = trial, r_trial
+        a, r, r_rot = trial, r_trial, t_rot
     return np.asarray(a, dtype=np.float64)

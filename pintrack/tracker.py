@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from pintrack.body import Body
 from pintrack.camera import Camera
-from pintrack.constraints import MotionModel, constraint_rows, motion_model, pixel_flow
+from pintrack.constraints import MotionModel, motion_model, normal_equations, pixel_flow
 from pintrack.errors import InitError, VideoError
 from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
@@ -423,10 +423,9 @@ class Tracker:
             evidence += np.bincount(tpl.part, ww, len(body.parts))
             if jacobian:
                 g = tpl.grad if opts.template_gradient else samp[:, 1:].astype(np.float64)
-                jac = constraint_rows(motion, pts, tpl.part, g, cam.scale_px_per_m)
-                jw = jac * ww[:, None]
-                hess += jw.T @ jac
-                grad += jw.T @ res
+                h, v = normal_equations(motion, pts, tpl.part, g, cam.scale_px_per_m, ww, res)
+                hess += h
+                grad += v
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx, key_share)
         if jacobian:
             if opts.prior_pixels > 0:

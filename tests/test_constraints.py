@@ -4,7 +4,7 @@ import pytest
 from conftest import random_pose
 
 from pintrack.camera import Camera
-from pintrack.constraints import constraint_rows, motion_model, pixel_flow
+from pintrack.constraints import constraint_rows, motion_model, normal_equations, pixel_flow
 from pintrack.pose import Pose, apply_step
 
 
@@ -56,3 +56,7 @@ def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist):
     grad = rng.normal(size=(len(part), 2))
     rows = constraint_rows(mm, p0, part, grad, 100.0)
     assert np.allclose(rows, np.einsum("nc,ncj->nj", grad, flow))
+    # and the tracker's normal equations, summed without forming the rows, are those of the rows
+    w, r = rng.uniform(0.1, 1.0, len(part)), rng.normal(size=len(part))
+    hess, vec = normal_equations(mm, p0, part, grad, 100.0, w, r)
+    assert np.allclose(hess, (rows * w[:, None]).T @ rows) and np.allclose(vec, (rows * w[:, None]).T @ r)
