@@ -91,7 +91,7 @@ class TrackerOptions:
         """For real video: each frame starts from the pose that dense optical flow (DIS) predicts.
 
         On the real clips of ../shared/data/video (fast hands, plain clothes) this cuts the elbow and wrist
-        error by a third or more; on the textured synthetic sequences it does not help (see BENCHMARKS.md).
+        error by about a third; on the textured synthetic sequences it does not help (see BENCHMARKS.md).
         """
         return cls(flow_init=True)
 
