@@ -19,6 +19,7 @@ and the scale column is ``Ix (u - cx) + Iy (v - cy)``.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -128,6 +129,32 @@ def pixel_flow(
     return flow
 
 
+def _features(points: NDArray[np.float64], grad: NDArray[np.float64], scale_px_per_m: float) -> NDArray[np.float64]:
+    """(N, 6) float64 a pixel's features s [Ix X + Iy Y, Ix, Iy, -Iy Z, Ix Z, Iy X - Ix Y]."""
+    ix, iy = grad[:, 0], grad[:, 1]
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    return scale_px_per_m * np.stack([ix * x + iy * y, ix, iy, -iy * z, ix * z, iy * x - ix * y], axis=1)
+
+
+def _part_blocks(motion: MotionModel, part: NDArray[np.intp]) -> Iterator[tuple[NDArray[np.intp], NDArray[np.float64]]]:
+    """Per part with pixels: their indices and the part's (6, n) matrix taking features to a row.
+
+    Row 0 picks the scale column; rows 1-5 are the part's twists [Vx, Vy, Wx, Wy, Wz] with the scale
+    column cleared (the scale's row is the feature Ix X + Iy Y alone).
+    """
+    twists = motion.part_twists()  # (P, 5, n)
+    order = np.argsort(part, kind="stable")
+    bounds = np.searchsorted(part[order], np.arange(twists.shape[0] + 1))
+    for k in range(twists.shape[0]):
+        idx = order[bounds[k] : bounds[k + 1]]
+        if len(idx):
+            t = np.zeros((6, twists.shape[2]))
+            t[0, 0] = 1.0
+            t[1:] = twists[k]
+            t[1:, 0] = 0.0
+            yield idx, t
+
+
 def constraint_rows(
     motion: MotionModel,
     points: NDArray[np.float64],
@@ -147,18 +174,10 @@ def constraint_rows(
     Returns:
         (N, n) float64 d(brightness)/d theta [grey/unit].
     """
-    ix, iy = grad[:, 0], grad[:, 1]
-    x, y, z = points[:, 0], points[:, 1], points[:, 2]
-    feats = scale_px_per_m * np.stack([ix, iy, -iy * z, ix * z, iy * x - ix * y], axis=1)  # (N, 5)
-    twists = motion.part_twists()  # (P, 5, n)
-    rows = np.empty((len(points), twists.shape[2]))
-    order = np.argsort(part, kind="stable")
-    bounds = np.searchsorted(part[order], np.arange(twists.shape[0] + 1))
-    for k in range(twists.shape[0]):
-        idx = order[bounds[k] : bounds[k + 1]]
-        if len(idx):
-            rows[idx] = feats[idx] @ twists[k]
-    rows[:, 0] = scale_px_per_m * (ix * x + iy * y)
+    feats = _features(points, grad, scale_px_per_m)
+    rows = np.zeros((len(points), motion.linear.shape[0]))
+    for idx, t in _part_blocks(motion, part):
+        rows[idx] = feats[idx] @ t
     return rows
 
 
@@ -171,43 +190,30 @@ def normal_equations(
     weights: NDArray[np.float64],
     residual: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """``J^T W J`` and ``J^T W r`` of the rows of :func:`constraint_rows`, without forming J.
+    """``J^T W J`` and ``J^T W r`` of the rows of :func:`constraint_rows` (same arguments), without forming J.
 
-    Each row is a pixel's six features ``g = s [Ix X + Iy Y, Ix, Iy, -Iy Z, Ix Z, Iy X - Ix Y]`` times its
-    part's (6, n) twist matrix T_k (the scale column, then the twists' rows), so
+    Each row is a pixel's six features times its part's (6, n) matrix T_k, so
     ``J^T W J = sum_k T_k^T (G_k^T W G_k) T_k``: a 6x6 product per pixel instead of an n x n one
     (n = 28 on the default body), the same sums in another order.
 
     Args:
         motion: the twists at the current pose.
         points: (N, 3) camera-frame surface points [m].
-        part: (N,) part index of each point.
-        grad: (N, 2) image gradient (Ix, Iy) at each point [grey/px].
-        scale_px_per_m: the scale s of the image level [px/m].
+        part: (N,) their parts.
+        grad: (N, 2) their image gradients [grey/px].
+        scale_px_per_m: the level's scale s [px/m].
         weights: (N,) weight of each row.
         residual: (N,) residual of each row [grey].
 
     Returns:
         (n, n) float64 normal matrix and (n,) float64 gradient vector.
     """
-    ix, iy = grad[:, 0], grad[:, 1]
-    x, y, z = points[:, 0], points[:, 1], points[:, 2]
-    feats = scale_px_per_m * np.stack([ix * x + iy * y, ix, iy, -iy * z, ix * z, iy * x - ix * y], axis=1)
-    twists = motion.part_twists()  # (P, 5, n)
-    n = twists.shape[2]
+    feats = _features(points, grad, scale_px_per_m)
+    n = motion.linear.shape[0]
     hess = np.zeros((n, n))
     vec = np.zeros(n)
     fw = feats * weights[:, None]
-    order = np.argsort(part, kind="stable")
-    bounds = np.searchsorted(part[order], np.arange(twists.shape[0] + 1))
-    for k in range(twists.shape[0]):
-        idx = order[bounds[k] : bounds[k + 1]]
-        if not len(idx):
-            continue
-        t = np.zeros((6, n))
-        t[0, 0] = 1.0
-        t[1:] = twists[k]
-        t[1:, 0] = 0.0
+    for idx, t in _part_blocks(motion, part):
         hess += t.T @ (fw[idx].T @ feats[idx]) @ t
         vec += t.T @ (fw[idx].T @ residual[idx])
     return hess, vec
