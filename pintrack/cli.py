@@ -36,6 +36,7 @@ def _method(name: str) -> TrackerOptions:
 
 
 def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dict[str, np.ndarray]:
+    n_parts = max((len(r.part_confidence) for r in results), default=0)
     return {
         "q": np.array([r.q for r in results]),
         "scale": np.array([r.scale_px_per_m for r in results]),
@@ -44,6 +45,8 @@ def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dic
         "n_pixels": np.array([r.n_pixels for r in results]),
         "confidence": np.array([r.confidence for r in results]),
         "lost": np.array([r.lost for r in results]),
+        "part_confidence": np.array([r.part_confidence if len(r.part_confidence) else np.full(n_parts, np.nan)
+                                     for r in results]),
         "time_s": np.arange(len(results)) / fps,
         "partial": np.array(partial),
     }

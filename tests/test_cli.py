@@ -26,6 +26,7 @@ def test_track_writes_one_row_per_frame_with_frame_0_as_given(sequence, tmp_path
     assert res["q"].shape == truth["q"].shape and res["scale"].shape == (12,)
     assert np.allclose(res["q"][0], init["q"]) and res["scale"][0] == init["scale"]
     assert not bool(res["partial"])
+    assert res["part_confidence"].shape == (12, 12) and np.all(np.isnan(res["part_confidence"][0]))
 
 
 def _run(*args):

@@ -44,7 +44,12 @@ def test_a_track_that_loses_its_performer_is_flagged_lost(body):
     res = [tracker.step(f) for f in clip[:6] + other[6:]]
     assert res[0].confidence == 1.0 and not any(r.lost for r in res[:6])
     assert min(r.confidence for r in res[1:6]) > 0.8
-    assert all(r.lost for r in res[6:])  # shading alone still correlates a little (same geometry and light)
+    assert all(r.lost for r in res[6:])
+    # per part too: the torso, the largest part, agrees before the switch and not after it
+    torso = body.part_index(body.root_link)
+    assert res[5].part_confidence.shape == (len(body.parts),)
+    # (shading alone still correlates a little: the same geometry under the same light)
+    assert res[5].part_confidence[torso] > 0.8 > 0.6 > res[8].part_confidence[torso]
 
 
 def test_the_flow_started_tracker_tracks_a_short_sequence(body):
