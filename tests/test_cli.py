@@ -29,6 +29,16 @@ def test_track_writes_one_row_per_frame_with_frame_0_as_given(sequence, tmp_path
     assert res["part_confidence"].shape == (12, 12) and np.all(np.isnan(res["part_confidence"][0]))
 
 
+def test_every_method_of_track_runs_from_the_command_line(sequence, tmp_path):
+    truth = read_result(sequence / "truth.npz")
+    for method in ("flow", "paper"):
+        out = tmp_path / f"{method}.npz"
+        assert main(["track", str(sequence / "video.mkv"), "--init", str(sequence / "init.json"), "--out", str(out),
+                     "--method", method, "--quiet"]) == 0
+        res = read_result(out)
+        assert res["q"].shape == truth["q"].shape and np.all(np.isfinite(res["q"]))
+
+
 def _run(*args):
     return subprocess.run([sys.executable, "-m", "pintrack", *args], capture_output=True, text=True, timeout=120)
 
