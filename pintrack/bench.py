@@ -131,12 +131,11 @@ def sequences(
                          crossing=cond.crossing)]
     if mocap_dir is not None and mocap_dir.is_dir() and retargetable(body) and not cond.crossing:
         from pintrack.synth.bvh import read_bvh
-        from pintrack.synth.retarget import retarget
+        from pintrack.synth.retarget import clip_length, retarget
 
         for path in sorted(mocap_dir.glob("*.bvh")):
             bvh = read_bvh(path)
-            step = max(int(round(cond.speed / (30.0 * bvh.frame_time))), 1)
-            n = min(n_frames, len(range(1, bvh.motion.shape[0], step)))
+            n = min(n_frames, clip_length(bvh, 30.0, cond.speed))
             out.append(retarget(body, bvh, n_frames=n, speed=cond.speed, scale_px_per_m=scale, name=path.stem))
     return out
 
@@ -197,7 +196,7 @@ def _traced_peak_mb(method: str, body: Body, motion: Motion, path: Path) -> floa
     tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])))
     tracemalloc.start()
     try:
-        kept = [r for r in tracker.track(VideoReader(path))]
+        kept = list(tracker.track(VideoReader(path)))
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()

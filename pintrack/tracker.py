@@ -230,15 +230,14 @@ class Tracker:
         levels = self._levels
         pyr = pyramid(arr, levels)
         self._index += 1
+        grey = np.clip(pyr[0].stack[:, :, 0], 0, 255).astype(np.uint8) if opts.flow_init else None
         if self._prev is None:
             self._check_in_view(pyr[0])
-            if opts.flow_init:
-                self._prev_grey = np.clip(pyr[0].stack[:, :, 0], 0, 255).astype(np.uint8)
+            self._prev_grey = grey
             self._prev = pyr
             if opts.keyframe_weight > 0:
                 self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(levels)]
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
-        grey = np.clip(pyr[0].stack[:, :, 0], 0, 255).astype(np.uint8) if opts.flow_init else None
         pose = self.pose
         if grey is not None and self._prev_grey is not None:
             pose = self._flow_prediction(self._prev_grey, grey, pose)
@@ -277,10 +276,7 @@ class Tracker:
 
     def _check_in_view(self, img: Level) -> None:
         """Refuse an initial pose that shows no part of the body in the first frame."""
-        cam = self._camera(0, self.pose)
-        centres, rots = self.body.part_poses(self.pose.q, self._data)
-        ras = rasterize(cam, centres, rots, np.array([p.semi_axes for p in self.body.parts]))
-        if not np.any(ras.part_id >= 0):
+        if not np.any(self._raster(0, self.pose).part_id >= 0):
             h, w = img.shape
             raise InitError(f"the initial pose puts the whole body outside the {w}x{h} image (root at "
                             f"{np.round(self.pose.q[:2], 3).tolist()} m, scale {self.pose.scale_px_per_m:g} px/m)")

@@ -50,6 +50,16 @@ def _torso_frame(pos: NDArray[np.float64], bvh: Bvh) -> NDArray[np.float64]:
     return np.column_stack([np.cross(left, up), left, up])  # columns: body x (forward), y (left), z (up)
 
 
+def _clip_step(bvh: Bvh, fps: float, speed: float) -> int:
+    """BVH frames per output frame at ``fps``, the clip played ``speed`` times faster."""
+    return max(int(round(speed / (fps * bvh.frame_time))), 1)
+
+
+def clip_length(bvh: Bvh, fps: float = 30.0, speed: float = 1.0) -> int:
+    """How many frames :func:`retarget` can make of a clip at ``fps`` and ``speed`` (the T-pose left out)."""
+    return len(range(1, bvh.motion.shape[0], _clip_step(bvh, fps, speed)))
+
+
 def retarget(body: Body, bvh: Bvh, n_frames: int = 90, fps: float = 30.0, speed: float = 1.0,
              scale_px_per_m: float = 100.0, name: str = "bvh") -> Motion:
     """A camera-frame motion of ``body`` following a BVH clip (its first frame, a T-pose, is skipped).
@@ -68,7 +78,7 @@ def retarget(body: Body, bvh: Bvh, n_frames: int = 90, fps: float = 30.0, speed:
             raise BodyError(f"retargeting needs joint group {gname!r} and link {link!r} (the default body's)")
         segs.append((groups[gname].joint_ids[0], model.getFrameId(link), np.array(off, float),
                      bvh.index(b0), bvh.index(b1)))
-    step = max(int(round(speed / (fps * bvh.frame_time))), 1)
+    step = _clip_step(bvh, fps, speed)
     frames = list(range(1, bvh.motion.shape[0], step))[:n_frames]
     if len(frames) < n_frames:
         raise BodyError(f"the BVH clip has {len(frames)} frames at this speed, {n_frames} asked")
