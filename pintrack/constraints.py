@@ -27,6 +27,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from pintrack.body import Body
+from pintrack.reparam import reparametrised
 
 N_ROOT = 6  # d log s, vx, vy, wx, wy, wz
 
@@ -52,7 +53,8 @@ class MotionModel:
 
 
 def motion_model(
-    body: Body, data: pin.Data, q: NDArray[np.float64], reparam: bool = True, twist_torso: bool = False
+    body: Body, data: pin.Data, q: NDArray[np.float64], reparam: bool = True, twist_torso: bool = False,
+    reparam_from_deg: float = 0.0,
 ) -> MotionModel:
     """Twists of the motion parameters at pose q (runs Pinocchio's forward kinematics and Jacobians on data).
 
@@ -64,6 +66,8 @@ def motion_model(
             angles (False, exponential coordinates of each revolute; singular where a middle axis is at 90 deg).
         twist_torso: the torso rotates about the camera origin, a twist (Bregler and Malik), instead of about
             its own origin: a baseline that couples the torso's rotation and translation.
+        reparam_from_deg: with ``reparam``, only spherical joints whose middle angle is beyond this are
+            re-parametrised (see :func:`pintrack.reparam.reparametrised`) [deg].
     """
     model = body.model
     n = model.nv
@@ -84,7 +88,7 @@ def motion_model(
         ang[iv] = jac[3:, iv]
     if reparam:
         for g in body.groups:
-            if not g.spherical:
+            if not reparametrised(g, q, reparam_from_deg):
                 continue
             sk = _skew(np.asarray(data.oMi[g.joint_ids[0]].translation))
             for k, j in enumerate(g.joint_ids):

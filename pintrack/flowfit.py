@@ -21,7 +21,7 @@ from pintrack.raster import Raster, interior_mask
 def flow_step(
     body: Body, data: pin.Data, q: NDArray[np.float64], cam: Camera, ras: Raster, flow: NDArray[np.float32],
     rng: np.random.Generator, max_points: int = 5000, reweight: int = 3, reparam: bool = True,
-    twist_torso: bool = False,
+    twist_torso: bool = False, reparam_from_deg: float = 0.0,
 ) -> NDArray[np.float64] | None:
     """The motion-parameter step that moves the body's pixels along ``flow``.
 
@@ -38,6 +38,7 @@ def flow_step(
             (scale 2 px), since the flow smooths across occlusion edges and leaks background in.
         reparam: spherical joints as camera-axis rotations (must match the step's use).
         twist_torso: Bregler and Malik's torso twist (must match the step's use).
+        reparam_from_deg: which spherical joints are re-parametrised (must match the step's use) [deg].
 
     Returns:
         (nv,) float64 step [d log s, vx, vy, wx, wy, wz, joint parameters], or None with under 50 pixels.
@@ -49,7 +50,7 @@ def flow_step(
         pick = np.sort(rng.choice(len(rows), max_points, replace=False))
         rows, cols = rows[pick], cols[pick]
     part = ras.part_id[rows, cols].astype(np.intp)
-    motion = motion_model(body, data, q, reparam, twist_torso)
+    motion = motion_model(body, data, q, reparam, twist_torso, reparam_from_deg)
     jac = pixel_flow(motion, ras.points[rows, cols], part, cam.scale_px_per_m, cam.centre)
     a = jac.reshape(-1, jac.shape[2])
     b = flow[rows, cols].astype(np.float64).reshape(-1)

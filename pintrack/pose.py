@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from pintrack.body import Body
 from pintrack.constraints import N_ROOT
-from pintrack.reparam import decompose, rotation_vector_matrix
+from pintrack.reparam import decompose, reparametrised, rotation_vector_matrix
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,7 @@ def matrix_to_quat_xyzw(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def apply_step(
     body: Body, data: pin.Data, pose: Pose, theta: NDArray[np.float64], reparam: bool = True,
-    twist_torso: bool = False,
+    twist_torso: bool = False, reparam_from_deg: float = 0.0,
 ) -> Pose:
     """The pose moved by a step of the motion parameters (see :mod:`pintrack.constraints` for their layout).
 
@@ -56,6 +56,7 @@ def apply_step(
         reparam: whether spherical joints are re-parametrised (must match ``motion_model``).
         twist_torso: the torso's rotation is about the camera origin (must match ``motion_model``); its
             origin then turns with it (its depth, which the image never shows, is kept).
+        reparam_from_deg: which spherical joints are re-parametrised (must match ``motion_model``) [deg].
     """
     q = np.array(pose.q, dtype=np.float64)
     s = pose.scale_px_per_m * float(np.exp(theta[0]))
@@ -70,7 +71,7 @@ def apply_step(
     if reparam:
         model = body.model
         for g in body.groups:
-            if not g.spherical:
+            if not reparametrised(g, pose.q, reparam_from_deg):
                 continue
             iv = [model.idx_vs[j] for j in g.joint_ids]
             iq = list(g.q_index)

@@ -1,9 +1,10 @@
 """Re-initialisation of spherical joints: rotations in, URDF angles out.
 
-While tracking, a 3-revolute joint is moved by a small rotation about fixed camera-frame axes applied to
-its current rotation, i.e. its exponential coordinates are restarted at zero at every step (the current
-rotation folded into the reference). That parametrisation has no singularity. After each step the
-rotation is written back into the URDF's own angles by the decomposition below.
+While tracking, a 3-revolute joint near its singularity is moved by a small rotation about fixed camera-frame
+axes applied to its current rotation, i.e. its exponential coordinates are restarted at zero at every step
+(the current rotation folded into the reference). That parametrisation has no singularity. After each step
+the rotation is written back into the URDF's own angles by the decomposition below. Away from the
+singularity the joint steps in its own URDF angles (see :func:`reparametrised`).
 
 Derivation: with joint placements Rp_k and axes a_k, the group's rotation relative to the joint before it
 is ``Rp1 E(a1 q1) Rp2 E(a2 q2) Rp3 E(a3 q3) = E(b1 q1) E(b2 q2) E(b3 q3) P`` where ``b1 = Rp1 a1``,
@@ -41,6 +42,27 @@ def group_rotation(group: JointGroup, angles: NDArray[np.float64]) -> NDArray[np
     for k in range(group.axes.shape[1]):
         r = r @ axis_angle_matrix(group.axes[:, k], float(angles[k]))
     return r @ group.offset
+
+
+def reparametrised(group: JointGroup, q: NDArray[np.float64], from_deg: float = 0.0) -> bool:
+    """Whether a joint group steps by camera-axis rotations (else by its URDF angles) at configuration q.
+
+    Only a spherical group can be re-parametrised, and only while its middle angle is more than
+    ``from_deg`` from zero, i.e. within ``90 - from_deg`` degrees of the singularity at 90 degrees (0: always).
+    Elsewhere the URDF angles are well conditioned and better: their limits are exact box bounds that the
+    step is clipped to coordinate by coordinate, where a rotation pushed past a limit has to be projected
+    back to the nearest rotation within the limits, which turns the limb (on the 48-DOF Xsens body, whose
+    arms and neck sit at their limits, that projection made the arms jump by 20 px in one frame), and
+    they cost no decomposition.
+
+    Args:
+        group: the joint group.
+        q: (nq,) configuration.
+        from_deg: the middle angle beyond which the group is re-parametrised [deg].
+    """
+    if not group.spherical:
+        return False
+    return from_deg <= 0.0 or abs(float(q[group.q_index[1]])) > np.radians(from_deg)
 
 
 def _wrap_near(angle: float, ref: float) -> float:

@@ -40,7 +40,10 @@ class TrackerOptions:
         iterations: Gauss-Newton iterations at each level.
         coarsest_width: the narrowest coarsest level the automatic ``levels`` allows [px].
         robust: Cauchy weights on the residuals (shadows, occlusion, background leaking in).
-        reparam: spherical joints re-parametrised at every step (no gimbal singularity).
+        reparam: spherical joints near their singularity re-parametrised at every step (no gimbal lock).
+        reparam_from_deg: a spherical joint is re-parametrised while its middle angle is beyond this, i.e.
+            within 30 degrees of the singularity at 90 (|cos| < 1/2); nearer zero it steps in its URDF
+            angles, whose limits are exact (0: always re-parametrised; see :func:`pintrack.reparam.reparametrised`).
         keyframe_weight: weight of the first-frame appearance model against the previous frame (0 = off).
         photometric: fit a brightness gain and offset per part and template (shading changes).
         template_gradient: use the template's gradient at its own pixel (the paper's single linear system)
@@ -71,6 +74,7 @@ class TrackerOptions:
     coarsest_width: int = 160
     robust: bool = True
     reparam: bool = True
+    reparam_from_deg: float = 60.0
     keyframe_weight: float = 1.0
     photometric: bool = True
     template_gradient: bool = False
@@ -269,10 +273,10 @@ class Tracker:
         flow = self._dis.calc(prev, grey, None)
         opts = self.options
         step = flow_step(self.body, self._data, pose.q, self._camera(0, pose), self._raster(0, pose), flow,
-                         self._rng, opts.max_points, 3, opts.reparam, opts.twist_torso)
+                         self._rng, opts.max_points, 3, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
         if step is None:
             return pose
-        return apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso)
+        return apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
 
     def _check_in_view(self, img: Level) -> None:
         """Refuse an initial pose that shows no part of the body in the first frame."""
@@ -357,7 +361,8 @@ class Tracker:
             diag = np.diag(hess).copy()
             reg = lam * diag + 1e-6 * max(float(np.mean(diag)), 1e-9)
             step = np.asarray(-np.linalg.solve(hess + np.diag(reg), grad), dtype=np.float64)
-            trial = apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso)
+            trial = apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso,
+                               opts.reparam_from_deg)
             moved = self._moved_px(pose, trial, cam)
             if not opts.robust:  # the paper's plain solve: take the step as it comes
                 pose = trial
@@ -390,7 +395,7 @@ class Tracker:
         """
         body, opts, data = self.body, self.options, self._data
         nv = body.model.nv
-        motion = motion_model(body, data, pose.q, opts.reparam, opts.twist_torso)
+        motion = motion_model(body, data, pose.q, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
         cam = self._camera(level, pose)
         hess = np.zeros((nv, nv))
         grad = np.zeros(nv)

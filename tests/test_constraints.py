@@ -6,6 +6,7 @@ from conftest import random_pose
 from pintrack.camera import Camera
 from pintrack.constraints import constraint_rows, motion_model, normal_equations, pixel_flow
 from pintrack.pose import Pose, apply_step
+from pintrack.reparam import reparametrised
 
 
 def test_pinocchio_world_jacobian_columns_match_finite_differences(body):
@@ -28,11 +29,17 @@ def test_pinocchio_world_jacobian_columns_match_finite_differences(body):
         assert np.allclose(fd, pred, atol=1e-5), body.model.names[iv - 4]
 
 
-@pytest.mark.parametrize(("reparam", "twist"), [(True, False), (False, False), (True, True)])
-def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist):
+@pytest.mark.parametrize(("reparam", "twist", "from_deg"),
+                         [(True, False, 0.0), (False, False, 0.0), (True, True, 0.0), (True, False, 60.0)])
+def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist, from_deg):
     rng = np.random.default_rng(1)
     data = body.model.createData()
     q = random_pose(body, rng)
+    if from_deg:  # one shoulder near its singularity (re-parametrised), the other far from it (URDF angles)
+        spherical = [next(g for g in body.groups if g.name == n) for n in ("left_shoulder", "right_shoulder")]
+        q[spherical[0].q_index[1]] = np.radians(80.0)
+        q[spherical[1].q_index[1]] = np.radians(10.0)
+        assert [reparametrised(g, q, from_deg) for g in spherical] == [True, False]
     pose = Pose(q, 100.0)
     part = np.repeat(np.arange(len(body.parts)), 8)
     local = rng.normal(size=(len(part), 3)) * 0.05
@@ -42,12 +49,12 @@ def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist):
         return np.array([data.oMi[body.parts[k].joint_id].act(x) for k, x in zip(part, local, strict=False)])
 
     p0 = world(q)
-    mm = motion_model(body, data, q, reparam, twist)
+    mm = motion_model(body, data, q, reparam, twist, from_deg)
     cam = Camera(320, 240, 100.0)
     flow = pixel_flow(mm, p0, part, 100.0, cam.centre)
     theta = rng.normal(size=body.model.nv) * 2e-4
-    motion_model(body, data, q, reparam, twist)
-    moved = apply_step(body, data, pose, theta, reparam, twist)
+    motion_model(body, data, q, reparam, twist, from_deg)
+    moved = apply_step(body, data, pose, theta, reparam, twist, from_deg)
     true = Camera(320, 240, moved.scale_px_per_m).project(world(moved.q)) - cam.project(p0)
     pred = flow @ theta
     assert np.abs(true).max() > 0.01

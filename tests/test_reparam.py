@@ -1,7 +1,7 @@
 import numpy as np
 import pinocchio as pin
 
-from pintrack.reparam import decompose, group_rotation
+from pintrack.reparam import decompose, group_rotation, reparametrised
 
 
 def test_decomposition_reproduces_rotations_including_the_singularity(body):
@@ -32,3 +32,13 @@ def test_out_of_limit_decomposition_is_projected_not_clipped(body):
     rec = decompose(g, rot, np.array([0.0, 1.5, 0.0]), lo, hi)
     assert np.all(rec >= lo - 1e-9) and np.all(rec <= hi + 1e-9)
     assert np.allclose(group_rotation(g, rec), rot, atol=1e-4)
+
+
+def test_only_spherical_joints_near_their_singularity_are_reparametrised(body):
+    shoulder = next(g for g in body.groups if g.name == "left_shoulder")
+    elbow = next(g for g in body.groups if g.name == "left_elbow")
+    q = body.neutral()
+    assert reparametrised(shoulder, q, 0.0) and not reparametrised(shoulder, q, 60.0)
+    q[shoulder.q_index[1]] = np.radians(-61.0)
+    assert reparametrised(shoulder, q, 60.0) and not reparametrised(shoulder, q, 62.0)
+    assert not reparametrised(elbow, q, 0.0)
