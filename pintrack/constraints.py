@@ -81,11 +81,9 @@ def motion_model(
     # column k of skew(o): written out, as np.cross costs more than the whole product for 3-vectors
     lin[3:6] = 0.0 if twist_torso else _skew(o).T
     ang[3:6] = np.eye(3)
-    for j in range(2, model.njoints):
-        iv = model.idx_vs[j]
-        jac = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)
-        lin[iv] = jac[:3, iv]
-        ang[iv] = jac[3:, iv]
+    # data.J holds every joint's column of the WORLD-frame Jacobian (what getJointJacobian slices from)
+    lin[N_ROOT:] = data.J[:3, N_ROOT:].T
+    ang[N_ROOT:] = data.J[3:, N_ROOT:].T
     if reparam:
         for g in body.groups:
             if not reparametrised(g, q, reparam_from_deg):
@@ -140,23 +138,26 @@ def _features(points: NDArray[np.float64], grad: NDArray[np.float64], scale_px_p
     return scale_px_per_m * np.stack([ix * x + iy * y, ix, iy, -iy * z, ix * z, iy * x - ix * y], axis=1)
 
 
-def _part_blocks(motion: MotionModel, part: NDArray[np.intp]) -> Iterator[tuple[NDArray[np.intp], NDArray[np.float64]]]:
-    """Per part with pixels: their indices and the part's (6, n) matrix taking features to a row.
+def _part_blocks(
+    motion: MotionModel, part: NDArray[np.intp]
+) -> Iterator[tuple[slice | NDArray[np.intp], NDArray[np.float64]]]:
+    """Per part with pixels: their indices (a slice when ``part`` is sorted) and its (6, n) feature-to-row matrix.
 
     Row 0 picks the scale column; rows 1-5 are the part's twists [Vx, Vy, Wx, Wy, Wz] with the scale
     column cleared (the scale's row is the feature Ix X + Iy Y alone).
     """
     twists = motion.part_twists()  # (P, 5, n)
-    order = np.argsort(part, kind="stable")
-    bounds = np.searchsorted(part[order], np.arange(twists.shape[0] + 1))
+    ordered = bool(np.all(part[1:] >= part[:-1]))  # pixels grouped by part (as the tracker keeps them): slices
+    order = None if ordered else np.argsort(part, kind="stable")
+    bounds = np.searchsorted(part if order is None else part[order], np.arange(twists.shape[0] + 1))
     for k in range(twists.shape[0]):
-        idx = order[bounds[k] : bounds[k + 1]]
-        if len(idx):
+        a, b = int(bounds[k]), int(bounds[k + 1])
+        if b > a:
             t = np.zeros((6, twists.shape[2]))
             t[0, 0] = 1.0
             t[1:] = twists[k]
             t[1:, 0] = 0.0
-            yield idx, t
+            yield (slice(a, b) if order is None else order[a:b]), t
 
 
 def constraint_rows(

@@ -138,6 +138,9 @@ class FrameResult:
     part_confidence: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
 
 
+_Stats = tuple[float, float, int]  # RMS residual [grey], inlier share, number of pixels
+
+
 @dataclass
 class _Template:
     """Template pixels at one level: part, joint-frame point, brightness, gradient, per-pixel weight."""
@@ -198,6 +201,7 @@ class Tracker:
         self._index = -1
         self._prev_grey: NDArray[np.uint8] | None = None
         self._dis: Any = None  # cv2.DISOpticalFlow, made on first use
+        self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64]] | None = None
         self._rng = np.random.default_rng(0)
         ends = []
         for k, p in enumerate(body.parts):
@@ -246,7 +250,8 @@ class Tracker:
         if grey is not None and self._prev_grey is not None:
             pose = self._flow_prediction(self._prev_grey, grey, pose)
         self._prev_grey = grey
-        stats: tuple[float, float, int, float, NDArray[np.float64]] = (0.0, 1.0, 0, 1.0, np.zeros(0))
+        stats: _Stats = (0.0, 1.0, 0)
+        self._key_sample = None
         for lv in reversed(range(levels)):
             ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
             tpls = [self._template(self._prev[lv], lv, self.pose, ras)]
@@ -255,7 +260,10 @@ class Tracker:
             pose, stats = self._align(pyr[lv], lv, pose, tpls, opts.iterations)
         self.pose = pose
         self._prev = pyr
-        residual, inliers, n_pixels, confidence, parts = stats
+        residual, inliers, n_pixels = stats
+        confidence, parts = 1.0, np.full(len(self.body.parts), np.nan)
+        if self._key_sample is not None:  # the first-frame model as sampled at the final pose
+            confidence, parts = self._agreement(*self._key_sample)
         lost = confidence < opts.lost_confidence
         return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, residual, inliers, n_pixels, confidence,
                            lost, parts)
@@ -314,6 +322,8 @@ class Tracker:
         if len(rows) > opts.max_points:
             pick = np.sort(self._rng.choice(len(rows), opts.max_points, replace=False))
             rows, cols = rows[pick], cols[pick]
+        by_part = np.argsort(ras.part_id[rows, cols], kind="stable")  # grouped by part: the sums slice
+        rows, cols = rows[by_part], cols[by_part]
         part = ras.part_id[rows, cols].astype(np.intp)
         pts = ras.points[rows, cols]
         local = np.empty_like(pts)
@@ -348,7 +358,7 @@ class Tracker:
 
     def _align(
         self, img: Level, level: int, pose: Pose, tpls: list[_Template], iterations: int
-    ) -> tuple[Pose, tuple[float, float, int, float, NDArray[np.float64]]]:
+    ) -> tuple[Pose, _Stats]:
         """Levenberg-Marquardt on the robust photometric cost of all templates at one level."""
         opts = self.options
         sigmas: list[float] = []
@@ -380,18 +390,20 @@ class Tracker:
         return pose, ev[3]
 
     def _moved_px(self, a: Pose, b: Pose, cam: Camera) -> float:
-        ca = self.body.part_poses(a.q, self._data)[0]
+        """The largest image motion of a part centre from pose a (whose kinematics ``self._data`` holds) to b."""
+        ca = np.array([self._data.oMi[p.joint_id].act(p.centre) for p in self.body.parts])
         cb = self.body.part_poses(b.q, self._data)[0]
         return float(cam.scale_px_per_m * np.max(np.linalg.norm((cb - ca)[:, :2], axis=1)))
 
     def _evaluate(
         self, img: Level, level: int, pose: Pose, tpls: list[_Template], sigmas: list[float], jacobian: bool
-    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64], tuple[float, float, int, float, NDArray[np.float64]],
-               Camera]:
+    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64], _Stats, Camera]:
         """Robust cost, normal equations and statistics of all templates at a pose.
 
         ``sigmas`` holds each template's residual scale, fixed at the level's first evaluation so that costs
-        compare across steps. Leaves ``self._data`` at the kinematics of ``pose``.
+        compare across steps. Leaves ``self._data`` at the kinematics of ``pose``, and the first-frame
+        model's samples in ``self._key_sample`` for the confidence (the last evaluation of a level is always
+        at the pose it returns, so only the final one is scored).
         """
         body, opts, data = self.body, self.options, self._data
         nv = body.model.nv
@@ -401,9 +413,10 @@ class Tracker:
         grad = np.zeros(nv)
         evidence = np.zeros(len(body.parts))
         cost, sq, wsum, inl, npx = 0.0, 0.0, 0.0, 0.0, 0
-        key_share, part_share = 1.0, np.full(len(body.parts), np.nan)  # the confidence
+        rots = np.array([data.oMi[p.joint_id].rotation for p in body.parts])
+        trans = np.array([data.oMi[p.joint_id].translation for p in body.parts])
         for k, tpl in enumerate(tpls):
-            pts = _world_points(body, data, tpl)
+            pts = np.einsum("nij,nj->ni", rots[tpl.part], tpl.local) + trans[tpl.part]
             samp, inside = img.sample(cam.project(pts))
             val = samp[:, 0].astype(np.float64)
             w = tpl.weight * inside
@@ -425,7 +438,7 @@ class Tracker:
             wsum += float(np.sum(w))
             inl += float(np.sum(w * (rw > 0.5)))
             if k == 1:  # the first-frame appearance model
-                key_share, part_share = self._agreement(tpl, val, w)
+                self._key_sample = (tpl, val, w)
             npx += int(np.sum(w > 0))
             evidence += np.bincount(tpl.part, ww, len(body.parts))
             if jacobian:
@@ -433,7 +446,7 @@ class Tracker:
                 h, v = normal_equations(motion, pts, tpl.part, g, cam.scale_px_per_m, ww, res)
                 hess += h
                 grad += v
-        stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx, key_share, part_share)
+        stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
         if jacobian:
             if opts.prior_pixels > 0:
                 hess += self._prior(motion, cam)

@@ -67,3 +67,7 @@ def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist, from_deg):
     w, r = rng.uniform(0.1, 1.0, len(part)), rng.normal(size=len(part))
     hess, vec = normal_equations(mm, p0, part, grad, 100.0, w, r)
     assert np.allclose(hess, (rows * w[:, None]).T @ rows) and np.allclose(vec, (rows * w[:, None]).T @ r)
+    # pixels in any order (not grouped by part) give the same sums
+    mix = rng.permutation(len(part))
+    hess_mixed, vec_mixed = normal_equations(mm, p0[mix], part[mix], grad[mix], 100.0, w[mix], r[mix])
+    assert np.allclose(hess_mixed, hess) and np.allclose(vec_mixed, vec)
