@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import signal
 import sys
 import threading
@@ -230,6 +231,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         except ValueError:
             raise PintrackError(f"frame size {spec!r} must be WIDTHxHEIGHT, e.g. 320x240") from None
         sizes.append((w, h))
+    try:
+        seeds = [int(v) for v in args.seeds.split(",")]
+    except ValueError:
+        raise PintrackError(f"seeds {args.seeds!r} must be comma-separated integers, e.g. 0,1,2") from None
     body = Body.from_urdf(args.body)
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
@@ -241,11 +246,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for w, h in sizes:
         for cname in names:
             cond = by_name[cname]
-            for motion in sequences(body, args.frames, mocap, cond, w):
+            for motion, seed in itertools.product(sequences(body, args.frames, mocap, cond, w), seeds):
                 if args.body:  # say which body the row is about
                     motion = dataclasses.replace(motion, name=f"{motion.name} on {Path(args.body).stem}")
-                for row in run_methods(body, motion, cond.render(w, h), methods, args.repeats, cond.name,
-                                       args.peak_memory):
+                if seeds != [0]:  # and which rendering
+                    motion = dataclasses.replace(motion, name=f"{motion.name}, seed {seed}")
+                render = dataclasses.replace(cond.render(w, h), seed=seed)
+                for row in run_methods(body, motion, render, methods, args.repeats, cond.name, args.peak_memory):
                     print(f"{row.sequence:>10} {row.condition:>16} {row.size:>7} {row.method:>18}: median "
                           f"{row.median_px:.2f} px, worst {row.worst_px:.2f} px, {row.median_mm:.1f} mm, "
                           f"lost {100 * row.lost_share:.0f} %, {row.fps:.1f} fps", file=sys.stderr, flush=True)
@@ -426,6 +433,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--keypoints", default=None, help="with --video: the landmark JSON (default: "
                    "DIR/mediapipe_landmarks.json)")
     b.add_argument("--body", default=None, help=body_help)
+    b.add_argument("--seeds", default="0", help="comma-separated render seeds (textures, background, noise): "
+                   "each sequence is rendered and tracked once per seed, to see how much a figure owes to one "
+                   "rendering")
     b.set_defaults(func=cmd_bench)
 
     v = sub.add_parser("preview", help="play a result in meshcat (a self-contained page with --html)")

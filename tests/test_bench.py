@@ -32,3 +32,17 @@ def test_conditions_sizes_and_plots_from_the_command_line(tmp_path):
     assert sorted(p.name for p in plots.iterdir()) == ["crossing.png", "taichi.png"]
     assert " - |" not in text  # every row has its peak memory
     assert main(["bench", "--conditions", "sunny"]) == 2
+
+
+def test_each_seed_renders_the_sequence_anew(tmp_path, capsys):
+    from pintrack.cli import main
+
+    out = tmp_path / "b.md"
+    assert main(["bench", "--frames", "6", "--repeats", "1", "--methods", "pintrack", "--sizes", "160x120",
+                 "--seeds", "0,5", "--out", str(out)]) == 0
+    rows = [line for line in out.read_text().splitlines() if line.startswith("| taichi, seed")]
+    assert [r.split(" | ")[0] for r in rows] == ["| taichi, seed 0", "| taichi, seed 5"]
+    # other textures and noise give the tracker other pixels, so its error differs
+    assert rows[0].split(" | ")[5] != rows[1].split(" | ")[5]
+    assert main(["bench", "--seeds", "0,x"]) == 2
+    assert "seeds '0,x' must be comma-separated integers" in capsys.readouterr().err
