@@ -105,26 +105,28 @@ def test_a_truncated_video_keeps_every_pose_up_to_where_it_stops(sequence, tmp_p
     assert 0 < len(res["q"]) < 12 and bool(res["partial"])
 
 
-def test_frames_that_change_size_keep_the_poses_before(sequence, tmp_path):
+def test_frames_that_change_size_keep_the_poses_before(sequence, tmp_path, monkeypatch, capsys):
     import cv2
 
-    from pintrack.viz.overlay import VideoWriter
+    import pintrack.cli
+    from pintrack.io import VideoReader
 
-    src = cv2.VideoCapture(str(sequence / "video.mkv"))
-    frames = [src.read()[1] for _ in range(6)]
-    # two segments of different sizes in one container cannot be written; feed the API instead
-    from pintrack.body import Body
-    from pintrack.errors import VideoError
-    from pintrack.io import read_init
-    from pintrack.tracker import Tracker
+    class Shrinking(VideoReader):
+        """The sequence's video, whose frames shrink from frame 3 on (one container cannot hold both sizes)."""
 
-    body = Body.from_urdf()
-    tracker = Tracker(body, read_init(sequence / "init.json", body))
-    for f in frames[:3]:
-        tracker.step(f)
-    with pytest.raises(VideoError, match="frame 3 is 160x120, the video began at 320x240"):
-        tracker.step(cv2.resize(frames[3], (160, 120)))
-    assert VideoWriter  # the writer module stays importable beside the reader
+        def __iter__(self):
+            for k, frame in enumerate(super().__iter__()):
+                yield frame if k < 3 else cv2.resize(frame, (160, 120))
+
+    monkeypatch.setattr(pintrack.cli, "VideoReader", Shrinking)
+    out = tmp_path / "o.npz"
+    assert main(["track", str(sequence / "video.mkv"), "--init", str(sequence / "init.json"), "--out", str(out),
+                 "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "frame 3 is 160x120, the video began at 320x240" in err[0]
+    assert "kept the 3 frames before it" in err[0]
+    res = read_result(out)
+    assert len(res["q"]) == 3 and bool(res["partial"])
 
 
 def test_ctrl_c_writes_the_frames_tracked_so_far_and_exits_130(tmp_path):
