@@ -156,10 +156,33 @@ class _Template:
     bias: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
 
 
-def _world_points(body: Body, data: pin.Data, tpl: _Template) -> NDArray[np.float64]:
+_Frames = tuple[NDArray[np.float64], NDArray[np.float64]]  # (P, 3, 3) rotations, (P, 3) origins [m]
+
+
+def _joint_frames(body: Body, data: pin.Data) -> _Frames:
+    """Camera-frame rotation and origin of every part's joint frame, as ``data`` holds them."""
     rots = np.array([data.oMi[p.joint_id].rotation for p in body.parts])
     trans = np.array([data.oMi[p.joint_id].translation for p in body.parts])
+    return rots, trans
+
+
+def _world_points(frames: _Frames, tpl: _Template) -> NDArray[np.float64]:
+    """(N, 3) camera-frame points [m] of a template's joint-frame points."""
+    rots, trans = frames
     return np.asarray(np.einsum("nij,nj->ni", rots[tpl.part], tpl.local) + trans[tpl.part])
+
+
+def _part_moments(part: NDArray[np.intp], n: int, w: NDArray[np.float64], x: NDArray[np.float64],
+                  y: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """Per part (n,): weight sum, weighted means of x and y, variances of x and y, and their covariance."""
+    sw = np.asarray(np.bincount(part, w, n), dtype=np.float64)
+    sws = np.maximum(sw, 1e-9)
+    mx = np.bincount(part, w * x, n) / sws
+    my = np.bincount(part, w * y, n) / sws
+    vx = np.bincount(part, w * x**2, n) / sws - mx**2
+    vy = np.bincount(part, w * y**2, n) / sws - my**2
+    cxy = np.bincount(part, w * x * y, n) / sws - mx * my
+    return sw, mx, my, vx, vy, cxy
 
 
 class Tracker:
@@ -338,13 +361,11 @@ class Tracker:
         n = len(body.parts)
         return _Template(part, local, samp[:, 0], samp[:, 1:], w, np.ones(n), np.zeros(n))
 
-    def _visible(self, key: _Template, level: int, pose: Pose, ras: Raster | None = None) -> _Template:
+    def _visible(self, key: _Template, level: int, pose: Pose, ras: Raster) -> _Template:
         """The keyframe pixels not hidden at the current pose (z-buffer test against the raster at ``pose``)."""
         body = self.body
         cam = self._camera(level, pose)
-        if ras is None:
-            ras = self._raster(level, pose)
-        pts = _world_points(body, self._data, key)
+        pts = _world_points(_joint_frames(body, self._data), key)
         uv = cam.project(pts)
         c = np.floor(uv[:, 0]).astype(np.intp)
         r = np.floor(uv[:, 1]).astype(np.intp)
@@ -415,10 +436,9 @@ class Tracker:
         grad = np.zeros(nv)
         evidence = np.zeros(len(body.parts))
         cost, sq, wsum, inl, npx = 0.0, 0.0, 0.0, 0.0, 0
-        rots = np.array([data.oMi[p.joint_id].rotation for p in body.parts])
-        trans = np.array([data.oMi[p.joint_id].translation for p in body.parts])
+        frames = _joint_frames(body, data)
         for k, tpl in enumerate(tpls):
-            pts = np.einsum("nij,nj->ni", rots[tpl.part], tpl.local) + trans[tpl.part]
+            pts = _world_points(frames, tpl)
             samp, inside = img.sample(cam.project(pts))
             val = samp[:, 0].astype(np.float64)
             w = tpl.weight * inside
@@ -464,7 +484,7 @@ class Tracker:
 
     def _prior(self, motion: MotionModel, cam: Camera) -> NDArray[np.float64]:
         """Normal matrix of the step prior: pixel motion of each part's centre and ends, squared."""
-        pts = _world_points(self.body, self._data, self._anchors)
+        pts = _world_points(_joint_frames(self.body, self._data), self._anchors)
         flow = pixel_flow(motion, pts, self._anchors.part, cam.scale_px_per_m, cam.centre)
         jf = flow.reshape(-1, flow.shape[2])
         return (100.0 * self.options.prior_pixels) * (jf.T @ jf)
@@ -478,33 +498,18 @@ class Tracker:
         texture; parts with fewer than 20 visible pixels do not count (nan per part).
         """
         n = len(tpl.gain)
-        sw = np.bincount(tpl.part, w, n)
+        sw, _, _, vx, vy, cxy = _part_moments(tpl.part, n, w, tpl.value, val)
         ok = sw > 20
         if not np.any(ok):
             return 1.0, np.full(n, np.nan)
-        sws = np.maximum(sw, 1e-9)
-        mx = np.bincount(tpl.part, w * tpl.value, n) / sws
-        my = np.bincount(tpl.part, w * val, n) / sws
-        vx = np.bincount(tpl.part, w * tpl.value**2, n) / sws - mx**2
-        vy = np.bincount(tpl.part, w * val**2, n) / sws - my**2
-        cxy = np.bincount(tpl.part, w * tpl.value * val, n) / sws - mx * my
         ncc = cxy / np.sqrt(np.maximum(vx * vy, 1e-9))
         return float(np.sum((sw * ncc)[ok]) / np.sum(sw[ok])), np.where(ok, ncc, np.nan)
 
     @staticmethod
     def _fit_photometric(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64]) -> None:
         """Per-part brightness gain and offset (weighted least squares of frame on template), kept sane."""
-        n = len(tpl.gain)
-        sw = np.bincount(tpl.part, w, n)
-        sx = np.bincount(tpl.part, w * tpl.value, n)
-        sy = np.bincount(tpl.part, w * val, n)
-        sxx = np.bincount(tpl.part, w * tpl.value**2, n)
-        sxy = np.bincount(tpl.part, w * tpl.value * val, n)
+        sw, mx, my, vx, _, cxy = _part_moments(tpl.part, len(tpl.gain), w, tpl.value, val)
         ok = sw > 20
-        mx = np.where(ok, sx / np.maximum(sw, 1e-9), 0)
-        my = np.where(ok, sy / np.maximum(sw, 1e-9), 0)
-        vx = np.where(ok, sxx / np.maximum(sw, 1e-9) - mx**2, 0)
-        cxy = np.where(ok, sxy / np.maximum(sw, 1e-9) - mx * my, 0)
         # a ridge towards gain 1 keeps flat (textureless) parts from fitting an arbitrary gain
         gain = np.where(ok, (cxy + 4.0) / (vx + 4.0), 1.0)
         gain = np.clip(gain, 0.5, 2.0)
