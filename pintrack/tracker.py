@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from pintrack.body import Body
 from pintrack.camera import Camera
 from pintrack.constraints import MotionModel, motion_model, normal_equations, pixel_flow
-from pintrack.errors import InitError, VideoError
+from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
 from pintrack.pose import Pose, apply_step
@@ -64,6 +64,14 @@ class TrackerOptions:
         flow_init: start each frame from the pose predicted by dense optical flow (OpenCV's DIS) fitted
             at the body's pixels, instead of from the last pose: a wider reach for fast, weakly textured
             limbs (real video), at some cost in time.
+        restarts: other starting poses a frame is solved from again when its confidence (see
+            :class:`FrameResult`) falls more than ``restart_drop`` below the last frame's: ``"velocity"`` (the
+            last frame's motion repeated) and ``"flow"`` (dense optical flow's prediction, as ``flow_init``);
+            the solution with the lowest robust cost at full resolution wins. A fast limb that leaves the
+            pyramid's reach from the last pose (a kick) is caught from the one ahead of it. On 20 seeded
+            90-frame renderings ``("velocity",)`` cut the geometric mean of the median errors from 4.58 to
+            3.79 px; adding ``"flow"`` gave 3.85, no better, for a dense flow per restart (BENCHMARKS.md).
+        restart_drop: the fall in confidence from the last frame that sets off the restarts.
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -89,6 +97,8 @@ class TrackerOptions:
     twist_torso: bool = False
     lost_confidence: float = 0.7
     flow_init: bool = False
+    restarts: tuple[str, ...] = ("velocity",)
+    restart_drop: float = 0.01
 
     @classmethod
     def flow(cls) -> TrackerOptions:
@@ -105,7 +115,7 @@ class TrackerOptions:
     def paper(cls) -> TrackerOptions:
         """The paper's method: one linear least-squares solve per frame, full resolution, no weights."""
         return cls(levels=1, iterations=1, robust=False, keyframe_weight=0.0, photometric=False,
-                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0)
+                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=())
 
 
 @dataclass(frozen=True)
@@ -141,6 +151,7 @@ class FrameResult:
 
 
 _Stats = tuple[float, float, int]  # RMS residual [grey], inlier share, number of pixels
+RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 
 
 @dataclass
@@ -208,6 +219,9 @@ class Tracker:
         if self.options.levels < 0 or self.options.iterations < 1:
             raise InitError(f"levels {self.options.levels} must be >= 0 and iterations "
                             f"{self.options.iterations} >= 1")
+        for name in self.options.restarts:
+            if name not in RESTARTS:
+                raise NameNotFoundError("restart", name, RESTARTS)
         self._levels = self.options.levels
         q = np.asarray(pose.q, dtype=np.float64)
         if q.shape != (body.nq,):
@@ -221,6 +235,8 @@ class Tracker:
         self.pose = Pose(q=body.clip(q), scale_px_per_m=float(pose.scale_px_per_m))
         self._data = body.model.createData()
         self._prev: list[Level] | None = None
+        self._prev_pose: Pose | None = None  # the pose of the frame before the last
+        self._last_confidence = 1.0
         self._keys: list[_Template] | None = None
         self._size: tuple[int, int] | None = None
         self._index = -1
@@ -263,7 +279,8 @@ class Tracker:
         levels = self._levels
         pyr = pyramid(arr, levels)
         self._index += 1
-        grey = np.clip(pyr[0].stack[:, :, 0], 0, 255).astype(np.uint8) if opts.flow_init else None
+        wants_grey = opts.flow_init or "flow" in opts.restarts
+        grey = np.clip(pyr[0].stack[:, :, 0], 0, 255).astype(np.uint8) if wants_grey else None
         if self._prev is None:
             self._check_in_view(pyr[0])
             self._prev_grey = grey
@@ -272,26 +289,70 @@ class Tracker:
                 self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(levels)]
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
         pose = self.pose
-        if grey is not None and self._prev_grey is not None:
-            pose = self._flow_prediction(self._prev_grey, grey, pose)
-        self._prev_grey = grey
-        stats: _Stats = (0.0, 1.0, 0)
+        prev_grey, self._prev_grey = self._prev_grey, grey
+        if opts.flow_init and grey is not None and prev_grey is not None:
+            pose = self._flow_prediction(prev_grey, grey, pose)
         self._key_sample = None
+        tpls: list[list[_Template]] = [[] for _ in range(levels)]
         for lv in reversed(range(levels)):
             ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
-            tpls = [self._template(self._prev[lv], lv, self.pose, ras)]
+            tpls[lv].append(self._template(self._prev[lv], lv, self.pose, ras))
             if self._keys is not None:
-                tpls.append(self._visible(self._keys[lv], lv, self.pose, ras))
-            pose, stats = self._align(pyr[lv], lv, pose, tpls, opts.iterations)
+                tpls[lv].append(self._visible(self._keys[lv], lv, self.pose, ras))
+        pose, stats = self._solve(pyr, tpls, pose)
+        confidence, parts = self._confidence()
+        if opts.restarts and self._prev_pose is not None and confidence < self._last_confidence - opts.restart_drop:
+            starts = []
+            if "velocity" in opts.restarts:
+                starts.append(self._extrapolated(self._prev_pose, self.pose))
+            if "flow" in opts.restarts and not opts.flow_init and grey is not None and prev_grey is not None:
+                starts.append(self._flow_prediction(prev_grey, grey, self.pose))
+            pose, stats = self._restart(pyr, tpls, (pose, stats), starts)
+            confidence, parts = self._confidence()
+        self._prev_pose = self.pose
         self.pose = pose
         self._prev = pyr
+        self._last_confidence = confidence
         residual, inliers, n_pixels = stats
-        confidence, parts = 1.0, np.full(len(self.body.parts), np.nan)
-        if self._key_sample is not None:  # the first-frame model as sampled at the final pose
-            confidence, parts = self._agreement(*self._key_sample)
         lost = confidence < opts.lost_confidence
         return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, residual, inliers, n_pixels, confidence,
                            lost, parts)
+
+    def _solve(self, pyr: list[Level], tpls: list[list[_Template]], pose: Pose) -> tuple[Pose, _Stats]:
+        """Coarse to fine from ``pose``, aligning each level's templates."""
+        stats: _Stats = (0.0, 1.0, 0)
+        for lv in reversed(range(len(pyr))):
+            pose, stats = self._align(pyr[lv], lv, pose, tpls[lv], self.options.iterations)
+        return pose, stats
+
+    def _restart(self, pyr: list[Level], tpls: list[list[_Template]], solved: tuple[Pose, _Stats],
+                 starts: list[Pose]) -> tuple[Pose, _Stats]:
+        """The lowest-cost solution of ``solved`` and the solves from ``starts``, costed at full resolution.
+
+        The costs share one set of residual scales (the first solution's), so they compare. Leaves
+        ``self._data`` and the first-frame model's samples at the winner.
+        """
+        sigmas: list[float] = []
+        best, best_cost = solved, self._evaluate(pyr[0], 0, solved[0], tpls[0], sigmas, jacobian=False)[0]
+        for start in starts:
+            found = self._solve(pyr, tpls, start)
+            cost = self._evaluate(pyr[0], 0, found[0], tpls[0], sigmas, jacobian=False)[0]
+            if cost < best_cost:
+                best, best_cost = found, cost
+        self._evaluate(pyr[0], 0, best[0], tpls[0], sigmas, jacobian=False)
+        return best
+
+    def _confidence(self) -> tuple[float, NDArray[np.float64]]:
+        """Agreement of the first-frame model as last sampled (1 and nan parts without a model)."""
+        if self._key_sample is None:
+            return 1.0, np.full(len(self.body.parts), np.nan)
+        return self._agreement(*self._key_sample)
+
+    def _extrapolated(self, before: Pose, last: Pose) -> Pose:
+        """The last pose moved on by the motion from the one before it (constant velocity, clipped to limits)."""
+        model = self.body.model
+        q = pin.integrate(model, last.q, pin.difference(model, before.q, last.q))
+        return Pose(self.body.clip(q), last.scale_px_per_m**2 / before.scale_px_per_m)
 
     def _flow_prediction(self, prev: NDArray[np.uint8], grey: NDArray[np.uint8], pose: Pose) -> Pose:
         """The pose moved by the articulated motion that best explains dense optical flow (DIS) at its pixels.

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from pintrack.body import Body
-from pintrack.errors import InitError, VideoError
+from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.metrics import frame_errors
 from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
@@ -68,6 +68,28 @@ def test_tracking_through_the_shoulder_singularity(body):
     motion = Motion(q=q, scale=m.scale, fps=30, name="singular")
     _, err = _track(body, motion, RenderOptions(noise_sigma=0, jpeg_quality=0))
     assert err.px.max() < 3.0
+
+
+def _kick(body: Body, n: int, deg_per_frame: float) -> Motion:
+    """Tai Chi with the left knee bending at a constant, fast rate from frame 2 on (clipped at its limit)."""
+    m = taichi_motion(body, n)
+    q = m.q.copy()
+    knee = 7 + body.joint_index("left_knee_flexion")
+    q[:, knee] += np.radians(deg_per_frame) * np.maximum(np.arange(n) - 2, 0)
+    return Motion(q=np.array([body.clip(x) for x in q]), scale=m.scale, fps=30, name="kick")
+
+
+def test_a_fast_limb_is_caught_by_the_restart_from_its_velocity(body):
+    kick = _kick(body, 14, 18.0)  # the calf centre moves up to 7 px a frame, the ankle twice that
+    _, err = _track(body, kick, RenderOptions())
+    _, stuck = _track(body, kick, RenderOptions(), TrackerOptions(restarts=()))
+    assert err.px.max() < 1.0
+    assert stuck.px[-1] > 1.5 * err.px[-1]
+
+
+def test_an_unknown_restart_is_refused_with_the_valid_ones(body):
+    with pytest.raises(NameNotFoundError, match=r"restart 'velocty' not in \[flow, velocity\]"):
+        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(restarts=("velocty",)))
 
 
 def test_bad_initial_pose_and_frame_size_are_refused(body):
