@@ -199,8 +199,8 @@ def _part_moments(part: NDArray[np.intp], n: int, w: NDArray[np.float64], x: NDA
 class Tracker:
     """Tracks a body through a stream of frames from a given initial pose.
 
-    The body is shared and never mutated; the tracker keeps only the previous frame's pyramid and pose, so
-    memory does not grow with the number of frames.
+    The body is shared and never mutated; the tracker keeps only the previous frame's pyramid and the last
+    two poses (the restarts' velocity), so memory does not grow with the number of frames.
     """
 
     def __init__(self, body: Body, pose: Pose, options: TrackerOptions | None = None) -> None:
