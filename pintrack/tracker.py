@@ -307,8 +307,9 @@ class Tracker:
                 starts.append(self._extrapolated(self._prev_pose, self.pose))
             if "flow" in opts.restarts and not opts.flow_init and grey is not None and prev_grey is not None:
                 starts.append(self._flow_prediction(prev_grey, grey, self.pose))
-            pose, stats = self._restart(pyr, tpls, (pose, stats), starts)
-            confidence, parts = self._confidence()
+            if starts:
+                pose, stats = self._restart(pyr, tpls, (pose, stats), starts)
+                confidence, parts = self._confidence()
         self._prev_pose = self.pose
         self.pose = pose
         self._prev = pyr

@@ -79,9 +79,10 @@ def _kick(body: Body, n: int, deg_per_frame: float) -> Motion:
     return Motion(q=np.array([body.clip(x) for x in q]), scale=m.scale, fps=30, name="kick")
 
 
-def test_a_fast_limb_is_caught_by_the_restart_from_its_velocity(body):
+@pytest.mark.parametrize("restarts", [("velocity",), ("velocity", "flow")])
+def test_a_fast_limb_is_caught_by_the_restart_from_its_velocity(body, restarts):
     kick = _kick(body, 14, 18.0)  # the calf centre moves up to 7 px a frame, the ankle twice that
-    _, err = _track(body, kick, RenderOptions())
+    _, err = _track(body, kick, RenderOptions(), TrackerOptions(restarts=restarts))
     _, stuck = _track(body, kick, RenderOptions(), TrackerOptions(restarts=()))
     assert err.px.max() < 1.0
     assert stuck.px[-1] > 1.5 * err.px[-1]
