@@ -335,12 +335,14 @@ class Tracker:
         """
         sigmas: list[float] = []
         best, best_cost = solved, self._evaluate(pyr[0], 0, solved[0], tpls[0], sigmas, jacobian=False)[0]
+        found = solved
         for start in starts:
             found = self._solve(pyr, tpls, start)
             cost = self._evaluate(pyr[0], 0, found[0], tpls[0], sigmas, jacobian=False)[0]
             if cost < best_cost:
                 best, best_cost = found, cost
-        self._evaluate(pyr[0], 0, best[0], tpls[0], sigmas, jacobian=False)
+        if best is not found:  # the last evaluation was of another pose
+            self._evaluate(pyr[0], 0, best[0], tpls[0], sigmas, jacobian=False)
         return best
 
     def _confidence(self) -> tuple[float, NDArray[np.float64]]:
