@@ -43,8 +43,14 @@ class Level:
         x = (uv[:, 0] - 0.5).astype(np.float32)
         y = (uv[:, 1] - 0.5).astype(np.float32)
         inside = (x >= 0) & (y >= 0) & (x <= w - 1) & (y <= h - 1)
-        out = cv2.remap(self.stack, x[:, None], y[:, None], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        return np.asarray(out, dtype=np.float32).reshape(-1, 3), inside
+        n = len(x)
+        if n < 2**15:
+            mx, my = x[:, None], y[:, None]
+        else:  # remap's maps must have fewer than 2**15 rows: fold the points into rows of 1024
+            pad = -n % 1024
+            mx, my = np.pad(x, (0, pad)).reshape(-1, 1024), np.pad(y, (0, pad)).reshape(-1, 1024)
+        out = cv2.remap(self.stack, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        return np.asarray(out, dtype=np.float32).reshape(-1, 3)[:n], inside
 
 
 def to_grey(frame: NDArray[np.generic]) -> NDArray[np.float32]:
