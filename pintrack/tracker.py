@@ -156,7 +156,12 @@ RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts ma
 
 @dataclass
 class _Template:
-    """Template pixels at one level: part, joint-frame point, brightness, gradient, per-pixel weight."""
+    """Template pixels at one level: part, joint-frame point, brightness, gradient, per-pixel weight.
+
+    A level's templates (the previous frame and the first-frame model) are aligned as one, merged by
+    :func:`_merged`: ``source`` tells them apart, and the photometric ``gain`` and ``bias`` are per source and
+    part, (S * P,) indexed by ``source * P + part``.
+    """
 
     part: NDArray[np.intp]
     local: NDArray[np.float64]
@@ -165,6 +170,31 @@ class _Template:
     weight: NDArray[np.float64]
     gain: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     bias: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    source: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+
+    @property
+    def n_sources(self) -> int:
+        """Number of templates merged into this one."""
+        return int(self.source.max()) + 1 if len(self.source) else 1
+
+
+def _merged(tpls: list[_Template], n_parts: int) -> _Template:
+    """One template of several, its pixels grouped by part (each part's pixels in source order).
+
+    Aligning the previous frame and the first-frame model as one template sums the same normal equations
+    with one pass over the parts instead of one per template: the per-call overheads are most of the cost
+    at these pixel counts.
+    """
+    source = np.concatenate([np.full(len(t.part), k, dtype=np.intp) for k, t in enumerate(tpls)])
+    part = np.concatenate([t.part for t in tpls])
+    order = np.argsort(part, kind="stable")
+    n = len(tpls) * n_parts
+    return _Template(
+        part=part[order], local=np.concatenate([t.local for t in tpls])[order],
+        value=np.concatenate([t.value for t in tpls])[order], grad=np.concatenate([t.grad for t in tpls])[order],
+        weight=np.concatenate([t.weight for t in tpls])[order], gain=np.ones(n), bias=np.zeros(n),
+        source=source[order],
+    )
 
 
 _Frames = tuple[NDArray[np.float64], NDArray[np.float64]]  # (P, 3, 3) rotations, (P, 3) origins [m]
@@ -242,7 +272,7 @@ class Tracker:
         self._index = -1
         self._prev_grey: NDArray[np.uint8] | None = None
         self._dis: Any = None  # cv2.DISOpticalFlow, made on first use
-        self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64]] | None = None
+        self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64]] | None = None  # see _evaluate
         self._rng = np.random.default_rng(0)
         ends = []
         for k, p in enumerate(body.parts):
@@ -293,12 +323,14 @@ class Tracker:
         if opts.flow_init and grey is not None and prev_grey is not None:
             pose = self._flow_prediction(prev_grey, grey, pose)
         self._key_sample = None
-        tpls: list[list[_Template]] = [[] for _ in range(levels)]
+        tpls: list[_Template] = []  # coarsest first while built (the order the pixel subsets are drawn in)
         for lv in reversed(range(levels)):
             ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
-            tpls[lv].append(self._template(self._prev[lv], lv, self.pose, ras))
+            level_tpls = [self._template(self._prev[lv], lv, self.pose, ras)]
             if self._keys is not None:
-                tpls[lv].append(self._visible(self._keys[lv], lv, self.pose, ras))
+                level_tpls.append(self._visible(self._keys[lv], lv, self.pose, ras))
+            tpls.append(_merged(level_tpls, len(self.body.parts)))
+        tpls.reverse()
         pose, stats = self._solve(pyr, tpls, pose)
         confidence, parts = self._confidence()
         if opts.restarts and self._prev_pose is not None and confidence < self._last_confidence - opts.restart_drop:
@@ -319,14 +351,14 @@ class Tracker:
         return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, residual, inliers, n_pixels, confidence,
                            lost, parts)
 
-    def _solve(self, pyr: list[Level], tpls: list[list[_Template]], pose: Pose) -> tuple[Pose, _Stats]:
+    def _solve(self, pyr: list[Level], tpls: list[_Template], pose: Pose) -> tuple[Pose, _Stats]:
         """Coarse to fine from ``pose``, aligning each level's templates."""
         stats: _Stats = (0.0, 1.0, 0)
         for lv in reversed(range(len(pyr))):
             pose, stats = self._align(pyr[lv], lv, pose, tpls[lv], self.options.iterations)
         return pose, stats
 
-    def _restart(self, pyr: list[Level], tpls: list[list[_Template]], solved: tuple[Pose, _Stats],
+    def _restart(self, pyr: list[Level], tpls: list[_Template], solved: tuple[Pose, _Stats],
                  starts: list[Pose]) -> tuple[Pose, _Stats]:
         """The lowest-cost solution of ``solved`` and the solves from ``starts``, costed at full resolution.
 
@@ -349,7 +381,9 @@ class Tracker:
         """Agreement of the first-frame model as last sampled (1 and nan parts without a model)."""
         if self._key_sample is None:
             return 1.0, np.full(len(self.body.parts), np.nan)
-        return self._agreement(*self._key_sample)
+        tpl, val, w = self._key_sample
+        key = tpl.source == 1
+        return self._agreement(tpl.part[key], len(self.body.parts), tpl.value[key], val[key], w[key])
 
     def _extrapolated(self, before: Pose, last: Pose) -> Pose:
         """The last pose moved on by the motion from the one before it (constant velocity, clipped to limits)."""
@@ -444,12 +478,12 @@ class Tracker:
         return replace(key, weight=weight, gain=key.gain.copy(), bias=key.bias.copy())
 
     def _align(
-        self, img: Level, level: int, pose: Pose, tpls: list[_Template], iterations: int
+        self, img: Level, level: int, pose: Pose, tpl: _Template, iterations: int
     ) -> tuple[Pose, _Stats]:
         """Levenberg-Marquardt on the robust photometric cost of all templates at one level."""
         opts = self.options
         sigmas: list[float] = []
-        ev = self._evaluate(img, level, pose, tpls, sigmas, jacobian=True)
+        ev = self._evaluate(img, level, pose, tpl, sigmas, jacobian=True)
         lam = opts.damping
         for it in range(iterations):
             cost, hess, grad, stats, cam = ev
@@ -463,15 +497,15 @@ class Tracker:
             moved = self._moved_px(pose, trial, cam)
             if not opts.robust:  # the paper's plain solve: take the step as it comes
                 pose = trial
-                ev = self._evaluate(img, level, pose, tpls, sigmas, jacobian=it + 1 < iterations)
+                ev = self._evaluate(img, level, pose, tpl, sigmas, jacobian=it + 1 < iterations)
                 continue
-            new = self._evaluate(img, level, trial, tpls, sigmas, jacobian=True)
+            new = self._evaluate(img, level, trial, tpl, sigmas, jacobian=True)
             if new[0] <= cost:
                 pose, ev = trial, new
                 lam = max(lam / 3, 1e-6)
             else:
                 lam *= 10
-                self._evaluate(img, level, pose, tpls, sigmas, jacobian=False)  # restore the kinematics
+                self._evaluate(img, level, pose, tpl, sigmas, jacobian=False)  # restore the kinematics
             if moved < opts.tolerance_px:
                 break
         return pose, ev[3]
@@ -483,59 +517,55 @@ class Tracker:
         return float(cam.scale_px_per_m * np.max(np.linalg.norm((cb - ca)[:, :2], axis=1)))
 
     def _evaluate(
-        self, img: Level, level: int, pose: Pose, tpls: list[_Template], sigmas: list[float], jacobian: bool
+        self, img: Level, level: int, pose: Pose, tpl: _Template, sigmas: list[float], jacobian: bool
     ) -> tuple[float, NDArray[np.float64], NDArray[np.float64], _Stats, Camera]:
-        """Robust cost, normal equations and statistics of all templates at a pose.
+        """Robust cost, normal equations and statistics of a level's (merged) templates at a pose.
 
-        ``sigmas`` holds each template's residual scale, fixed at the level's first evaluation so that costs
+        ``sigmas`` holds each source template's residual scale, fixed at the level's first evaluation so that costs
         compare across steps. Leaves ``self._data`` at the kinematics of ``pose``, and the first-frame
         model's samples in ``self._key_sample`` for the confidence (the last evaluation of a level is always
         at the pose it returns, so only the final one is scored).
         """
         body, opts, data = self.body, self.options, self._data
-        nv = body.model.nv
         motion = motion_model(body, data, pose.q, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
         cam = self._camera(level, pose)
-        hess = np.zeros((nv, nv))
-        grad = np.zeros(nv)
-        evidence = np.zeros(len(body.parts))
-        cost, sq, wsum, inl, npx = 0.0, 0.0, 0.0, 0.0, 0
+        hess = grad = np.zeros(0)
         frames = _joint_frames(body, data)
-        for k, tpl in enumerate(tpls):
-            pts = _world_points(frames, tpl)
-            samp, inside = img.sample(cam.project(pts))
-            val = samp[:, 0].astype(np.float64)
-            w = tpl.weight * inside
-            if opts.photometric:
-                self._fit_photometric(tpl, val, w)
-            res = val - (tpl.gain[tpl.part] * tpl.value + tpl.bias[tpl.part])
-            if len(sigmas) <= k:
-                sel = w > 0
+        n_parts = len(body.parts)
+        pts = _world_points(frames, tpl)
+        samp, inside = img.sample(cam.project(pts))
+        val = samp[:, 0].astype(np.float64)
+        w = tpl.weight * inside
+        group = tpl.source * n_parts + tpl.part
+        if opts.photometric:
+            self._fit_photometric(tpl, group, val, w)
+        res = val - (tpl.gain[group] * tpl.value + tpl.bias[group])
+        n_sources = tpl.n_sources
+        if not sigmas:
+            for k in range(n_sources):
+                sel = (w > 0) & (tpl.source == k)
                 sigmas.append(max(1.4826 * float(np.median(np.abs(res[sel]))) if np.any(sel) else 1.0, 1.0))
-            if opts.robust:
-                c = 2.385 * sigmas[k]
-                rw = 1.0 / (1.0 + (res / c) ** 2)
-                cost += float(np.sum(w * 0.5 * c**2 * np.log1p((res / c) ** 2)))
-            else:
-                rw = np.ones_like(res)
-                cost += float(np.sum(w * 0.5 * res**2))
-            ww = w * rw
-            sq += float(np.sum(w * res**2))
-            wsum += float(np.sum(w))
-            inl += float(np.sum(w * (rw > 0.5)))
-            if k == 1:  # the first-frame appearance model
-                self._key_sample = (tpl, val, w)
-            npx += int(np.sum(w > 0))
-            evidence += np.bincount(tpl.part, ww, len(body.parts))
-            if jacobian:
-                g = tpl.grad if opts.template_gradient else samp[:, 1:].astype(np.float64)
-                h, v = normal_equations(motion, pts, tpl.part, g, cam.scale_px_per_m, ww, res)
-                hess += h
-                grad += v
+        if opts.robust:
+            c = 2.385 * (np.asarray(sigmas)[tpl.source] if n_sources > 1 else sigmas[0])
+            rw = 1.0 / (1.0 + (res / c) ** 2)
+            cost = float(np.sum(w * 0.5 * c**2 * np.log1p((res / c) ** 2)))
+        else:
+            rw = np.ones_like(res)
+            cost = float(np.sum(w * 0.5 * res**2))
+        ww = w * rw
+        sq = float(np.sum(w * res**2))
+        wsum = float(np.sum(w))
+        inl = float(np.sum(w * (rw > 0.5)))
+        if n_sources > 1:  # source 1 is the first-frame appearance model
+            self._key_sample = (tpl, val, w)
+        npx = int(np.sum(w > 0))
+        evidence = np.bincount(tpl.part, ww, n_parts)
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
         if jacobian:
+            g = tpl.grad if opts.template_gradient else samp[:, 1:].astype(np.float64)
+            hess, grad = normal_equations(motion, pts, tpl.part, g, cam.scale_px_per_m, ww, res)
             if opts.prior_pixels > 0:
-                hess += self._prior(motion, cam)
+                hess += self._prior(motion, cam, frames)
             # a parameter whose parts the image barely shows is held where it is (a hand seen edge-on)
             seen = (motion.active * evidence[:, None]).sum(axis=0)
             frozen = seen < opts.min_evidence * 0.25**level
@@ -546,23 +576,22 @@ class Tracker:
             grad[frozen] = 0.0
         return cost, hess, grad, stats, cam
 
-    def _prior(self, motion: MotionModel, cam: Camera) -> NDArray[np.float64]:
+    def _prior(self, motion: MotionModel, cam: Camera, frames: _Frames) -> NDArray[np.float64]:
         """Normal matrix of the step prior: pixel motion of each part's centre and ends, squared."""
-        pts = _world_points(_joint_frames(self.body, self._data), self._anchors)
+        pts = _world_points(frames, self._anchors)
         flow = pixel_flow(motion, pts, self._anchors.part, cam.scale_px_per_m, cam.centre)
         jf = flow.reshape(-1, flow.shape[2])
         return (100.0 * self.options.prior_pixels) * (jf.T @ jf)
 
     @staticmethod
-    def _agreement(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64]
-                   ) -> tuple[float, NDArray[np.float64]]:
+    def _agreement(part: NDArray[np.intp], n: int, value: NDArray[np.float64], val: NDArray[np.float64],
+                   w: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
         """The normalised cross-correlation of template and frame: pixel-weighted mean, and (P,) per part.
 
         Insensitive to a part's gain and offset (shading), near zero for a part that has slipped off its
         texture; parts with fewer than 20 visible pixels do not count (nan per part).
         """
-        n = len(tpl.gain)
-        sw, _, _, vx, vy, cxy = _part_moments(tpl.part, n, w, tpl.value, val)
+        sw, _, _, vx, vy, cxy = _part_moments(part, n, w, value, val)
         ok = sw > 20
         if not np.any(ok):
             return 1.0, np.full(n, np.nan)
@@ -570,9 +599,10 @@ class Tracker:
         return float(np.sum((sw * ncc)[ok]) / np.sum(sw[ok])), np.where(ok, ncc, np.nan)
 
     @staticmethod
-    def _fit_photometric(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64]) -> None:
-        """Per-part brightness gain and offset (weighted least squares of frame on template), kept sane."""
-        sw, mx, my, vx, _, cxy = _part_moments(tpl.part, len(tpl.gain), w, tpl.value, val)
+    def _fit_photometric(tpl: _Template, group: NDArray[np.intp], val: NDArray[np.float64],
+                         w: NDArray[np.float64]) -> None:
+        """Per source and part brightness gain and offset (weighted least squares of frame on template), kept sane."""
+        sw, mx, my, vx, _, cxy = _part_moments(group, len(tpl.gain), w, tpl.value, val)
         ok = sw > 20
         # a ridge towards gain 1 keeps flat (textureless) parts from fitting an arbitrary gain
         gain = np.where(ok, (cxy + 4.0) / (vx + 4.0), 1.0)
