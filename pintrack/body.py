@@ -79,6 +79,8 @@ class Body:
         model: the Pinocchio model (free-flyer root, nq = 7 + number of revolutes).
         parts: the ellipsoid parts, in URDF link order.
         groups: the anatomical joint groups covering every revolute.
+        moved_by: (P, nv) bool, read-only: whether velocity parameter j moves part k (the free flyer's six
+            move every part; a revolute moves the parts below it).
         joint_names: (nq - 7,) the revolute joint names in q order.
         lower: (nq - 7,) float64 lower joint limits [rad].
         upper: (nq - 7,) float64 upper joint limits [rad].
@@ -95,6 +97,7 @@ class Body:
         self.upper = np.asarray(self.model.upperPositionLimit[7:nq], dtype=np.float64).copy()
         self.parts: tuple[Part, ...] = _load_parts(self.model, self.path)
         self.groups: tuple[JointGroup, ...] = _find_groups(self.model, self.parts)
+        self.moved_by = _moved_by(self.model, self.parts)
         self.link_names = tuple(f.name for f in self.model.frames if f.type == pin.FrameType.BODY)
 
     @classmethod
@@ -179,6 +182,17 @@ class Body:
         """(G, 3) float64 camera-frame centre of every joint group [m] (the scoring points with part centres)."""
         oMi = self.joint_placements(q, data)
         return np.array([oMi[g.joint_ids[0]].translation for g in self.groups])
+
+
+def _moved_by(model: pin.Model, parts: tuple[Part, ...]) -> NDArray[np.bool_]:
+    moved = np.zeros((len(parts), model.nv), dtype=bool)
+    moved[:, :6] = True
+    for k, part in enumerate(parts):
+        for j in model.supports[part.joint_id]:
+            if j >= 2:  # 0 is the universe, 1 the free flyer
+                moved[k, model.idx_vs[j]] = True
+    moved.setflags(write=False)
+    return moved
 
 
 def _load_model(path: Path) -> tuple[pin.Model, ET.Element]:

@@ -93,13 +93,7 @@ def motion_model(
                 iv = model.idx_vs[j]
                 lin[iv] = sk[:, k]
                 ang[iv] = np.eye(3)[k]
-    active = np.zeros((len(body.parts), n), dtype=bool)
-    active[:, :N_ROOT] = True
-    for k, part in enumerate(body.parts):
-        for j in model.supports[part.joint_id]:
-            if j >= 2:
-                active[k, model.idx_vs[j]] = True
-    return MotionModel(linear=lin, angular=ang, active=active)
+    return MotionModel(linear=lin, angular=ang, active=body.moved_by)
 
 
 def _skew(v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -123,10 +117,14 @@ def pixel_flow(
     Returns:
         (N, 2, n) float64 d(u, v)/d theta [px/unit].
     """
-    v = motion.linear[None] * motion.active[part][:, :, None]  # (N, n, 3)
-    w = motion.angular[None] * motion.active[part][:, :, None]
-    d = v + np.cross(w, points[:, None, :])
-    flow = scale_px_per_m * d[:, :, :2].transpose(0, 2, 1)
+    act = motion.active[part]  # (N, n)
+    v, w = motion.linear.T, motion.angular.T  # (3, n)
+    x, y, z = (points[:, k : k + 1] for k in range(3))
+    # the image components of v + w x p, written out: np.cross costs more than the products for 3-vectors
+    flow = np.empty((len(points), 2, v.shape[1]))
+    flow[:, 0] = act * (v[0] + (w[1] * z - w[2] * y))
+    flow[:, 1] = act * (v[1] + (w[2] * x - w[0] * z))
+    flow *= scale_px_per_m
     flow[:, :, 0] = scale_px_per_m * points[:, :2]
     return flow
 
