@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import queue
 import tempfile
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -24,7 +26,10 @@ os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
 
 
 class VideoReader:
-    """Frames of a video file, decoded one at a time (memory does not grow with length).
+    """Frames of a video file, decoded a few frames ahead on a thread of its own (memory does not grow with length).
+
+    Decoding releases the GIL, so on two cores it overlaps the tracking of the frame before instead of
+    adding to it; at most ``PREFETCH`` decoded frames wait in between.
 
     Attributes:
         path: the video file.
@@ -56,19 +61,47 @@ class VideoReader:
         self.stopped_early = False
         self.decoded = 0
 
+    PREFETCH = 4
+
     def __iter__(self) -> Iterator[NDArray[np.uint8]]:
         """Yield (H, W, 3) uint8 BGR frames."""
         if self._first is None:
             raise VideoError(f"video {str(self.path)!r} can be read only once")
-        frame: NDArray[np.uint8] | None = self._first
-        self._first = None
-        while frame is not None:
-            self.decoded += 1
-            yield frame
-            ok, raw = self._cap.read()
-            frame = np.asarray(raw, dtype=np.uint8) if ok and raw is not None else None
-        self._cap.release()
-        self.stopped_early = 0 < self.frame_count and self.decoded < self.frame_count - 1
+        first, self._first = self._first, None
+        ahead: queue.Queue[NDArray[np.uint8] | None] = queue.Queue(self.PREFETCH)
+        stop = threading.Event()
+
+        def put(item: NDArray[np.uint8] | None) -> bool:
+            while not stop.is_set():  # a consumer that stopped early must not leave this thread blocked
+                try:
+                    ahead.put(item, timeout=0.05)
+                    return True
+                except queue.Full:
+                    pass
+            return False
+
+        def decode() -> None:
+            try:
+                while not stop.is_set():
+                    ok, raw = self._cap.read()
+                    if not ok or raw is None or not put(np.asarray(raw, dtype=np.uint8)):
+                        break
+            finally:
+                put(None)
+
+        worker = threading.Thread(target=decode, name="pintrack-decode", daemon=True)
+        worker.start()
+        try:
+            frame: NDArray[np.uint8] | None = first
+            while frame is not None:
+                self.decoded += 1
+                yield frame
+                frame = ahead.get()
+            self.stopped_early = 0 < self.frame_count and self.decoded < self.frame_count - 1
+        finally:
+            stop.set()
+            worker.join()
+            self._cap.release()
 
 
 def _number(value: Any, what: str) -> float:

@@ -63,3 +63,33 @@ def test_bad_videos(tmp_path):
     (tmp_path / "t.mkv").write_bytes(b"this is not a video" * 100)
     with pytest.raises(VideoError, match="not a readable video"):
         VideoReader(tmp_path / "t.mkv")
+
+
+def test_video_frames_come_in_order_and_an_early_stop_ends_the_decoder(tmp_path):
+    import threading
+
+    import cv2
+
+    from pintrack.viz.overlay import VideoWriter
+
+    path = tmp_path / "v.mkv"
+    rng = np.random.default_rng(0)
+    with VideoWriter(path, 30.0, (64, 48)) as writer:
+        for k in range(20):
+            writer.write(np.full((48, 64, 3), 10 * k, dtype=np.uint8) + rng.integers(0, 5, (48, 64, 3), dtype=np.uint8))
+    cap = cv2.VideoCapture(str(path))
+    direct = []
+    while True:
+        ok, raw = cap.read()
+        if not ok:
+            break
+        direct.append(raw)
+    cap.release()
+    frames = list(VideoReader(path))
+    assert len(frames) == len(direct) == 20
+    assert all(np.array_equal(a, b) for a, b in zip(frames, direct, strict=True))
+    before = threading.active_count()
+    reader = iter(VideoReader(path))
+    assert np.array_equal(next(reader), direct[0]) and np.array_equal(next(reader), direct[1])
+    reader.close()  # what a consumer's break or exception does to the generator
+    assert threading.active_count() == before
