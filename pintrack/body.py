@@ -72,6 +72,24 @@ class JointGroup:
     spherical: bool
 
 
+@dataclass(frozen=True)
+class Chain:
+    """A run of joints from a branching of the kinematic tree to the next branching or to its end.
+
+    On the default body the four limbs; on a body with a spine, also the spine up to the shoulders and the
+    neck. A chain's angles can be taken from one pose into another as a unit.
+
+    Attributes:
+        name: the name of its first joint.
+        q_index: indices of its revolute angles in q.
+        parts: indices of the parts its joints carry.
+    """
+
+    name: str
+    q_index: tuple[int, ...]
+    parts: tuple[int, ...]
+
+
 class Body:
     """A trackable body loaded from a URDF (never mutated after loading).
 
@@ -79,6 +97,7 @@ class Body:
         model: the Pinocchio model (free-flyer root, nq = 7 + number of revolutes).
         parts: the ellipsoid parts, in URDF link order.
         groups: the anatomical joint groups covering every revolute.
+        chains: the kinematic tree cut at its branchings (see :class:`Chain`).
         moved_by: (P, nv) bool, read-only: whether velocity parameter j moves part k (the free flyer's six
             move every part; a revolute moves the parts below it).
         joint_names: (nq - 7,) the revolute joint names in q order.
@@ -98,6 +117,7 @@ class Body:
         self.parts: tuple[Part, ...] = _load_parts(self.model, self.path)
         self.groups: tuple[JointGroup, ...] = _find_groups(self.model, self.parts)
         self.moved_by = _moved_by(self.model, self.parts)
+        self.chains: tuple[Chain, ...] = _find_chains(self.model, self.parts)
         self.link_names = tuple(f.name for f in self.model.frames if f.type == pin.FrameType.BODY)
 
     @classmethod
@@ -193,6 +213,23 @@ def _moved_by(model: pin.Model, parts: tuple[Part, ...]) -> NDArray[np.bool_]:
                 moved[k, model.idx_vs[j]] = True
     moved.setflags(write=False)
     return moved
+
+
+def _find_chains(model: pin.Model, parts: tuple[Part, ...]) -> tuple[Chain, ...]:
+    children: dict[int, list[int]] = {j: [] for j in range(model.njoints)}
+    for j in range(2, model.njoints):
+        children[model.parents[j]].append(j)
+    chains = []
+    for j in range(2, model.njoints):
+        if model.parents[j] != 1 and len(children[model.parents[j]]) < 2:
+            continue  # not the start of a chain: it follows its only sibling-less parent
+        run = [j]
+        while len(children[run[-1]]) == 1:
+            run.append(children[run[-1]][0])
+        carried = tuple(k for k, p in enumerate(parts) if p.joint_id in run)
+        if carried:
+            chains.append(Chain(str(model.names[j]), tuple(int(model.idx_qs[i]) for i in run), carried))
+    return tuple(chains)
 
 
 def _load_model(path: Path) -> tuple[pin.Model, ET.Element]:

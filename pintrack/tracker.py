@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import cv2
 import numpy as np
@@ -67,11 +67,16 @@ class TrackerOptions:
         restarts: other starting poses a frame is solved from again when its confidence (see
             :class:`FrameResult`) falls more than ``restart_drop`` below the last frame's: ``"velocity"`` (the
             last frame's motion repeated) and ``"flow"`` (dense optical flow's prediction, as ``flow_init``);
-            the solution with the lowest robust cost at full resolution wins. A fast limb that leaves the
-            pyramid's reach from the last pose (a kick) is caught from the one ahead of it. On 20 seeded
-            90-frame renderings ``("velocity",)`` cut the geometric mean of the median errors from 4.58 to
-            3.79 px; adding ``"flow"`` gave 3.85, no better, for a dense flow per restart (BENCHMARKS.md).
+            the solution with the lowest robust cost at full resolution wins (but see ``restart_chains``). A
+            fast limb that leaves the pyramid's reach from the last pose (a kick) is caught from the one
+            ahead of it. On 20 seeded 90-frame renderings ``("velocity",)`` cut the geometric mean of the
+            median errors from 4.58 to 3.79 px; adding ``"flow"`` gave 3.85, no better, for a dense flow per
+            restart (BENCHMARKS.md).
         restart_drop: the fall in confidence from the last frame that sets off the restarts.
+        restart_chains: a restart also assembles a pose from the solutions' chains (limbs, spine), each
+            from the solution whose pixels on that chain cost least, and keeps it if it costs less once
+            solved again at full resolution (on the same 20 renderings, 3.88 -> 3.44 px; on 20 more, 5.05 ->
+            4.46 px).
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -99,6 +104,7 @@ class TrackerOptions:
     flow_init: bool = False
     restarts: tuple[str, ...] = ("velocity",)
     restart_drop: float = 0.01
+    restart_chains: bool = True
 
     @classmethod
     def flow(cls) -> TrackerOptions:
@@ -151,6 +157,17 @@ class FrameResult:
 
 
 _Stats = tuple[float, float, int]  # RMS residual [grey], inlier share, number of pixels
+
+
+class _Evaluation(NamedTuple):
+    """What :meth:`Tracker._evaluate` finds at one pose and level."""
+
+    cost: float  # the robust photometric cost
+    hess: NDArray[np.float64]  # (n, n) normal matrix (empty without the Jacobian)
+    grad: NDArray[np.float64]  # (n,) gradient of the cost (empty without the Jacobian)
+    stats: _Stats
+    cam: Camera
+    part_cost: NDArray[np.float64]  # (P,) the cost's share of each part
 RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 
 
@@ -360,22 +377,40 @@ class Tracker:
 
     def _restart(self, pyr: list[Level], tpls: list[_Template], solved: tuple[Pose, _Stats],
                  starts: list[Pose]) -> tuple[Pose, _Stats]:
-        """The lowest-cost solution of ``solved`` and the solves from ``starts``, costed at full resolution.
+        """The best of ``solved``, the solves from ``starts`` and a pose assembled from their best chains.
 
-        The costs share one set of residual scales (the first solution's), so they compare. Leaves
-        ``self._data`` and the first-frame model's samples at the winner.
+        Every solution is costed at full resolution with one set of residual scales (the first
+        solution's), so the costs compare. The lowest-cost solution is the base; where another solution
+        costs less on the parts of one of the body's chains (a limb, the spine), the base takes that
+        chain's angles from it, and the assembled pose is solved again at full resolution. It replaces the
+        base if it then costs less. Leaves ``self._data`` and the first-frame model's samples at the winner.
+
+        Why the chains: the solutions of a restart usually differ in one limb, and the whole body's cost,
+        summed over every pixel, judged between them no better than chance on some clips; the assembled pose
+        keeps each limb where its own pixels agree best (``TrackerOptions.restart_chains``).
         """
         sigmas: list[float] = []
-        best, best_cost = solved, self._evaluate(pyr[0], 0, solved[0], tpls[0], sigmas, jacobian=False)[0]
-        found = solved
-        for start in starts:
-            found = self._solve(pyr, tpls, start)
-            cost = self._evaluate(pyr[0], 0, found[0], tpls[0], sigmas, jacobian=False)[0]
-            if cost < best_cost:
-                best, best_cost = found, cost
-        if best is not found:  # the last evaluation was of another pose
-            self._evaluate(pyr[0], 0, best[0], tpls[0], sigmas, jacobian=False)
-        return best
+        found = [solved] + [self._solve(pyr, tpls, start) for start in starts]
+        evals = [self._evaluate(pyr[0], 0, f[0], tpls[0], sigmas, jacobian=False) for f in found]
+        costs = [ev.cost for ev in evals]
+        base = int(np.argmin(costs))
+        q = found[base][0].q.copy()
+        assembled = False
+        for chain in self.body.chains if self.options.restart_chains else ():
+            idx = list(chain.parts)
+            by = [float(np.sum(ev.part_cost[idx])) for ev in evals]
+            k = int(np.argmin(by))
+            if by[k] < by[base]:
+                q[list(chain.q_index)] = found[k][0].q[list(chain.q_index)]
+                assembled = True
+        if assembled:
+            pose, stats = self._solve(pyr[:1], tpls[:1], Pose(q, found[base][0].scale_px_per_m))
+            if self._evaluate(pyr[0], 0, pose, tpls[0], sigmas, jacobian=False).cost < costs[base]:
+                return pose, stats
+        elif base == len(found) - 1:
+            return found[base]  # the last evaluation was of the winner
+        self._evaluate(pyr[0], 0, found[base][0], tpls[0], sigmas, jacobian=False)
+        return found[base]
 
     def _confidence(self) -> tuple[float, NDArray[np.float64]]:
         """Agreement of the first-frame model as last sampled (1 and nan parts without a model)."""
@@ -486,7 +521,7 @@ class Tracker:
         ev = self._evaluate(img, level, pose, tpl, sigmas, jacobian=True)
         lam = opts.damping
         for it in range(iterations):
-            cost, hess, grad, stats, cam = ev
+            cost, hess, grad, stats, cam = ev.cost, ev.hess, ev.grad, ev.stats, ev.cam
             if stats[2] == 0:
                 break
             diag = np.diag(hess).copy()
@@ -500,7 +535,7 @@ class Tracker:
                 ev = self._evaluate(img, level, pose, tpl, sigmas, jacobian=it + 1 < iterations)
                 continue
             new = self._evaluate(img, level, trial, tpl, sigmas, jacobian=True)
-            if new[0] <= cost:
+            if new.cost <= cost:
                 pose, ev = trial, new
                 lam = max(lam / 3, 1e-6)
             else:
@@ -508,7 +543,7 @@ class Tracker:
                 self._evaluate(img, level, pose, tpl, sigmas, jacobian=False)  # restore the kinematics
             if moved < opts.tolerance_px:
                 break
-        return pose, ev[3]
+        return pose, ev.stats
 
     def _moved_px(self, a: Pose, b: Pose, cam: Camera) -> float:
         """The largest image motion of a part centre from pose a (whose kinematics ``self._data`` holds) to b."""
@@ -518,7 +553,7 @@ class Tracker:
 
     def _evaluate(
         self, img: Level, level: int, pose: Pose, tpl: _Template, sigmas: list[float], jacobian: bool
-    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64], _Stats, Camera]:
+    ) -> _Evaluation:
         """Robust cost, normal equations and statistics of a level's (merged) templates at a pose.
 
         ``sigmas`` holds each source template's residual scale, fixed at the level's first evaluation so that costs
@@ -548,10 +583,11 @@ class Tracker:
         if opts.robust:
             c = 2.385 * (np.asarray(sigmas)[tpl.source] if n_sources > 1 else sigmas[0])
             rw = 1.0 / (1.0 + (res / c) ** 2)
-            cost = float(np.sum(w * 0.5 * c**2 * np.log1p((res / c) ** 2)))
+            rho = w * 0.5 * c**2 * np.log1p((res / c) ** 2)
         else:
             rw = np.ones_like(res)
-            cost = float(np.sum(w * 0.5 * res**2))
+            rho = w * 0.5 * res**2
+        cost = float(np.sum(rho))
         ww = w * rw
         sq = float(np.sum(w * res**2))
         wsum = float(np.sum(w))
@@ -574,7 +610,8 @@ class Tracker:
             hess[:, frozen] = 0.0
             hess[frozen, frozen] = 1.0
             grad[frozen] = 0.0
-        return cost, hess, grad, stats, cam
+        part_cost = np.asarray(np.bincount(tpl.part, rho, n_parts), dtype=np.float64)
+        return _Evaluation(cost, hess, grad, stats, cam, part_cost)
 
     def _prior(self, motion: MotionModel, cam: Camera, frames: _Frames) -> NDArray[np.float64]:
         """Normal matrix of the step prior: pixel motion of each part's centre and ends, squared."""

@@ -67,6 +67,44 @@ def test_the_48_dof_xsens_body_loads_with_its_parts_and_groups():
     assert sorted(i for g in body.groups for i in g.q_index) == list(range(7, body.nq))
 
 
+def test_the_default_body_cuts_into_its_four_limbs(body):
+    parts = {c.name: {body.parts[k].name for k in c.parts} for c in body.chains}
+    assert parts == {
+        "left_hip_flexion": {"left_thigh", "left_calf"},
+        "right_hip_flexion": {"right_thigh", "right_calf"},
+        "left_shoulder_flexion": {"left_upper_arm", "left_forearm", "left_hand"},
+        "right_shoulder_flexion": {"right_upper_arm", "right_forearm", "right_hand"},
+    }
+    covered = sorted(i for c in body.chains for i in c.q_index)
+    assert covered == list(range(7, body.nq))  # the head is fixed to the torso: every angle is in a limb
+
+
+def _tree_urdf() -> str:
+    """A pelvis with two legs and a two-joint spine whose top carries a head and two arms."""
+    def link(name: str) -> str:
+        return f'<link name="{name}"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>'
+
+    def joint(name: str, parent: str, child: str) -> str:
+        return (f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+                '<origin xyz="0 0 0.2"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
+                '</joint>')
+
+    tree = [("lhip", "pelvis", "lthigh"), ("rhip", "pelvis", "rthigh"), ("spine1", "pelvis", "belly"),
+            ("spine2", "belly", "chest"), ("neck", "chest", "head"), ("lshoulder", "chest", "larm"),
+            ("lelbow", "larm", "lforearm"), ("rshoulder", "chest", "rarm")]
+    links = ["pelvis"] + [c for _, _, c in tree]
+    return '<robot name="tree">' + "".join(map(link, links)) + "".join(joint(*t) for t in tree) + "</robot>"
+
+
+def test_chains_run_from_one_branching_to_the_next(tmp_path):
+    body = Body.from_urdf(_write(tmp_path, _tree_urdf()))
+    chains = {c.name: ({body.parts[k].name for k in c.parts}, len(c.q_index)) for c in body.chains}
+    assert chains == {
+        "lhip": ({"lthigh"}, 1), "rhip": ({"rthigh"}, 1), "spine1": ({"belly", "chest"}, 2),
+        "neck": ({"head"}, 1), "lshoulder": ({"larm", "lforearm"}, 2), "rshoulder": ({"rarm"}, 1),
+    }
+
+
 def test_continuous_joints_become_wide_revolutes(tmp_path):
     urdf = ('<robot name="r"><link name="a"><collision><geometry><sphere radius="0.1"/></geometry></collision>'
             '</link><link name="b"><collision><geometry><sphere radius="0.1"/></geometry></collision></link>'

@@ -88,6 +88,25 @@ def test_a_fast_limb_is_caught_by_the_restart_from_its_velocity(body, restarts):
     assert stuck.px[-1] > 1.5 * err.px[-1]
 
 
+def test_a_restart_takes_each_limb_from_the_solution_that_fits_it(body, monkeypatch):
+    """The plain solve keeps the still right arm but loses the kicking knee; the restart's start is
+    scripted to have the knee right and the right arm 25 degrees off. Each solution is wrong in one limb,
+    so the whole-body cost can only choose which; the chains assemble both right limbs."""
+    kick = _kick(body, 14, 18.0)
+    arm = next(c for c in body.chains if c.name.startswith("right_shoulder"))
+
+    def knee_right_arm_off(self: Tracker, before: Pose, last: Pose) -> Pose:
+        q = kick.q[self._index].copy()
+        q[list(arm.q_index)] += np.radians(25.0)
+        return Pose(body.clip(q), float(kick.scale[self._index]))
+
+    monkeypatch.setattr(Tracker, "_extrapolated", knee_right_arm_off)
+    _, err = _track(body, kick, RenderOptions())
+    _, whole = _track(body, kick, RenderOptions(), TrackerOptions(restart_chains=False))
+    assert err.px.max() < 1.0
+    assert whole.px[-1] > 2.0 * err.px[-1]
+
+
 def test_an_unknown_restart_is_refused_with_the_valid_ones(body):
     with pytest.raises(NameNotFoundError, match=r"restart 'velocty' not in \[flow, velocity\]"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(restarts=("velocty",)))
