@@ -76,7 +76,7 @@ class TrackerOptions:
         restart_chains: a restart also assembles a pose from the solutions' chains (limbs, spine), each
             from the solution whose pixels on that chain cost least, and keeps it if it costs less once
             solved again at full resolution (on the same 20 renderings, 3.88 -> 3.44 px; on 20 more, 5.05 ->
-            4.46 px).
+            4.46 px; over 300 frames, mixed: see BENCHMARKS.md).
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
