@@ -157,6 +157,7 @@ class FrameResult:
 
 
 _Stats = tuple[float, float, int]  # RMS residual [grey], inlier share, number of pixels
+RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 
 
 class _Evaluation(NamedTuple):
@@ -168,7 +169,6 @@ class _Evaluation(NamedTuple):
     stats: _Stats
     cam: Camera
     part_cost: NDArray[np.float64]  # (P,) the cost's share of each part
-RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 
 
 @dataclass
@@ -176,8 +176,8 @@ class _Template:
     """Template pixels at one level: part, joint-frame point, brightness, gradient, per-pixel weight.
 
     A level's templates (the previous frame and the first-frame model) are aligned as one, merged by
-    :func:`_merged`: ``source`` tells them apart, and the photometric ``gain`` and ``bias`` are per source and
-    part, (S * P,) indexed by ``source * P + part``.
+    :func:`_merged`: ``source`` tells them apart, and the photometric ``gain`` and ``bias`` (made by the
+    merge; empty before) are per source and part, (S * P,) indexed by ``source * P + part``.
     """
 
     part: NDArray[np.intp]
@@ -491,8 +491,7 @@ class Tracker:
             local[sel] = (pts[sel] - m.translation) @ m.rotation
         samp = img.at_pixels(rows, cols).astype(np.float64)
         w = np.clip(-ras.normal_z[rows, cols], 0, 1).astype(np.float64)
-        n = len(body.parts)
-        return _Template(part, local, samp[:, 0], samp[:, 1:], w, np.ones(n), np.zeros(n))
+        return _Template(part, local, samp[:, 0], samp[:, 1:], w)
 
     def _visible(self, key: _Template, level: int, pose: Pose, ras: Raster) -> _Template:
         """The keyframe pixels not hidden at the current pose (z-buffer test against the raster at ``pose``)."""
@@ -510,7 +509,7 @@ class Tracker:
             np.abs(ras.points[ri, ci, 2] - pts[inside, 2]) < 0.03
         )
         weight = key.weight * vis * self.options.keyframe_weight
-        return replace(key, weight=weight, gain=key.gain.copy(), bias=key.bias.copy())
+        return replace(key, weight=weight)
 
     def _align(
         self, img: Level, level: int, pose: Pose, tpl: _Template, iterations: int
