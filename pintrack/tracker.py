@@ -114,8 +114,14 @@ class TrackerOptions:
         error by about a third; on the textured synthetic sequences it does not help (see BENCHMARKS.md).
         Every spherical joint is re-parametrised at every step here: on those clips that gave 0.315 / 0.245
         / 0.204 shoulder widths against 0.277 / 0.351 / 0.261 with the default 60-degree rule.
+
+        The first-frame appearance model weighs 0.15 of the last frame here, not 1: a real person's clothes
+        fold and their hands turn, so the first frame is a poorer likeness than on a rendering, and pulling
+        towards it cost more than the drift it prevents. On those clips the mean error went 0.320 / 0.304 /
+        0.215 -> 0.258 / 0.191 / 0.116 shoulder widths; every weight from 0.1 to 0.5 did better than 1 on
+        the mean of the three (BENCHMARKS.md). The model still scores the frames (confidence, restarts).
         """
-        return cls(flow_init=True, reparam_from_deg=0.0)
+        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15)
 
     @classmethod
     def paper(cls) -> TrackerOptions:
@@ -508,8 +514,7 @@ class Tracker:
         vis[inside] = (ras.part_id[ri, ci] == key.part[inside]) & (
             np.abs(ras.points[ri, ci, 2] - pts[inside, 2]) < 0.03
         )
-        weight = key.weight * vis * self.options.keyframe_weight
-        return replace(key, weight=weight)
+        return replace(key, weight=key.weight * vis)
 
     def _align(
         self, img: Level, level: int, pose: Pose, tpl: _Template, iterations: int
@@ -575,6 +580,10 @@ class Tracker:
             self._fit_photometric(tpl, group, val, w)
         res = val - (tpl.gain[group] * tpl.value + tpl.bias[group])
         n_sources = tpl.n_sources
+        if n_sources > 1:  # source 1 is the first-frame appearance model, scored by its pixels' own weights
+            self._key_sample = (tpl, val, w)
+            if opts.keyframe_weight != 1.0:
+                w = w * np.where(tpl.source == 1, opts.keyframe_weight, 1.0)
         if not sigmas:
             for k in range(n_sources):
                 sel = (w > 0) & (tpl.source == k)
@@ -591,8 +600,6 @@ class Tracker:
         sq = float(np.sum(w * res**2))
         wsum = float(np.sum(w))
         inl = float(np.sum(w * (rw > 0.5)))
-        if n_sources > 1:  # source 1 is the first-frame appearance model
-            self._key_sample = (tpl, val, w)
         npx = int(np.sum(w > 0))
         evidence = np.bincount(tpl.part, ww, n_parts)
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
