@@ -44,7 +44,9 @@ class TrackerOptions:
         reparam_from_deg: a spherical joint is re-parametrised while its middle angle is beyond this, i.e.
             within 30 degrees of the singularity at 90 (|cos| < 1/2); nearer zero it steps in its URDF
             angles, whose limits are exact (0: always re-parametrised; see :func:`pintrack.reparam.reparametrised`).
-        keyframe_weight: weight of the first-frame appearance model against the previous frame (0 = off).
+        keyframe_weight: weight of the first-frame appearance model's rows in the cost against the previous
+            frame's (0 = off). It scales the cost only: the confidence and the photometric fit count the
+            model's pixels in full whatever the weight.
         photometric: fit a brightness gain and offset per part and template (shading changes).
         template_gradient: use the template's gradient at its own pixel (the paper's single linear system)
             instead of the warped current frame's.
@@ -71,7 +73,8 @@ class TrackerOptions:
             fast limb that leaves the pyramid's reach from the last pose (a kick) is caught from the one
             ahead of it. On 20 seeded 90-frame renderings ``("velocity",)`` cut the geometric mean of the
             median errors from 4.58 to 3.79 px; adding ``"flow"`` gave 3.85, no better, for a dense flow per
-            restart (BENCHMARKS.md).
+            restart (BENCHMARKS.md). Under ``flow_init`` the ``"flow"`` start is the frame's own start, so it
+            is not solved again.
         restart_drop: the fall in confidence from the last frame that sets off the restarts.
         restart_chains: a restart also assembles a pose from the solutions' chains (limbs, spine), each
             from the solution whose pixels on that chain cost least, and keeps it if it costs less once

@@ -52,6 +52,17 @@ def test_a_track_that_loses_its_performer_is_flagged_lost(body):
     assert res[5].part_confidence[torso] > 0.8 > 0.6 > res[8].part_confidence[torso]
 
 
+def test_the_first_frame_models_weight_scales_its_rows_not_its_pixel_count(body):
+    """A light model (the flow preset weighs it 0.15) still scores every part the full-weight one scores."""
+    m = taichi_motion(body, 4)
+    full, _ = _track(body, m, RenderOptions(), TrackerOptions(keyframe_weight=1.0))
+    light, err = _track(body, m, RenderOptions(), TrackerOptions(keyframe_weight=0.05))
+    seen = np.isfinite(full[-1].part_confidence)
+    assert seen.sum() >= len(body.parts) - 2
+    assert np.array_equal(np.isfinite(light[-1].part_confidence), seen)
+    assert light[-1].confidence > 0.8 and err.px.max() < 1.5
+
+
 def test_the_flow_started_tracker_tracks_a_short_sequence(body):
     m = taichi_motion(body, 20)
     _, err = _track(body, m, RenderOptions(), TrackerOptions.flow())
