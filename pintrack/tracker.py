@@ -115,14 +115,16 @@ class TrackerOptions:
 
         On the real clips of ../shared/data/video (fast hands, plain clothes) this cuts the elbow and wrist
         error by about a third; on the textured synthetic sequences it does not help (see BENCHMARKS.md).
-        Every spherical joint is re-parametrised at every step here: on those clips that gave 0.315 / 0.245
-        / 0.204 shoulder widths against 0.277 / 0.351 / 0.261 with the default 60-degree rule.
+        Every spherical joint is re-parametrised at every step here: on those clips (with the model below
+        at weight 1) that gave 0.315 / 0.245 / 0.204 shoulder widths against 0.277 / 0.351 / 0.261 with
+        the default 60-degree rule.
 
         The first-frame appearance model weighs 0.15 of the last frame here, not 1: a real person's clothes
         fold and their hands turn, so the first frame is a poorer likeness than on a rendering, and pulling
-        towards it cost more than the drift it prevents. On those clips the mean error went 0.320 / 0.304 /
-        0.215 -> 0.258 / 0.191 / 0.116 shoulder widths; every weight from 0.1 to 0.5 did better than 1 on
-        the mean of the three (BENCHMARKS.md). The model still scores the frames (confidence, restarts).
+        towards it cost more than the drift it prevents. On those clips (book / sister / walk) the mean
+        error went 0.320 / 0.304 / 0.215 -> 0.228 / 0.207 / 0.161 shoulder widths; every weight from 0.1 to
+        0.5 did better than 1 on the mean of the three (BENCHMARKS.md). The model still scores the frames
+        (confidence, restarts).
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15)
 
