@@ -19,7 +19,8 @@ from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
 from pintrack.tracker import Tracker, TrackerOptions
 
-METHODS = ("pintrack", "pintrack-flow", "paper-single-solve", "twist-torso", "two-stage-dis", "static")
+METHODS = ("pintrack", "pintrack-accurate", "pintrack-flow", "paper-single-solve", "twist-torso", "two-stage-dis",
+           "static")
 
 
 @dataclass(frozen=True)
@@ -62,12 +63,15 @@ CONDITIONS = (
 def make_tracker(method: str, body: Body, pose: Pose) -> Tracker | FlowFitTracker | StaticTracker:
     """A tracker for one benchmark method.
 
-    pintrack as shipped; pintrack started from the DIS flow prediction (``--method flow``); the paper's
-    single linear solve per frame; pintrack with Bregler and Malik's twist for the torso (rotation about
-    the camera origin); DIS optical flow then a fit; the pose held.
+    pintrack as shipped; with eight iterations at full resolution (``--method accurate``); started from
+    the DIS flow prediction (``--method flow``); the paper's single linear solve per frame; pintrack with
+    Bregler and Malik's twist for the torso (rotation about the camera origin); DIS optical flow then a
+    fit; the pose held.
     """
     if method == "pintrack":
         return Tracker(body, pose, TrackerOptions())
+    if method == "pintrack-accurate":
+        return Tracker(body, pose, TrackerOptions.accurate())
     if method == "pintrack-flow":
         return Tracker(body, pose, TrackerOptions.flow())
     if method == "paper-single-solve":

@@ -33,7 +33,8 @@ def _progress(total: int | None, desc: str, enabled: bool = True):  # noqa: ANN2
 
 
 def _method(name: str) -> TrackerOptions:
-    return {"paper": TrackerOptions.paper(), "flow": TrackerOptions.flow()}.get(name, TrackerOptions())
+    presets = {"paper": TrackerOptions.paper, "flow": TrackerOptions.flow, "accurate": TrackerOptions.accurate}
+    return presets.get(name, TrackerOptions)()
 
 
 def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dict[str, np.ndarray]:
@@ -375,9 +376,11 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--init", required=True, help="initial pose JSON {q, scale}")
     t.add_argument("--out", required=True, help="result .npz")
     t.add_argument("--body", default=None, help=body_help)
-    t.add_argument("--method", choices=["pintrack", "flow", "paper"], default="pintrack",
-                   help="pintrack (robust, coarse-to-fine, anchored); flow: the same started from dense optical "
-                   "flow's prediction (for real video: fast limbs, plain clothes); paper: one linear solve per frame")
+    t.add_argument("--method", choices=["pintrack", "accurate", "flow", "paper"], default="pintrack",
+                   help="pintrack (robust, coarse-to-fine, anchored); accurate: the same with twice the iterations "
+                   "at full resolution (more accurate, about a third slower); flow: pintrack started from dense "
+                   "optical flow's prediction (for real video: fast limbs, plain clothes); paper: one linear solve "
+                   "per frame")
     t.add_argument("--preview", action="store_true", help="show the pose live in the meshcat viewer")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.set_defaults(func=cmd_track)

@@ -38,6 +38,10 @@ class TrackerOptions:
             coarsest level at least ``coarsest_width`` pixels wide: 2 at 320x240, 3 at 640x480, so that a
             motion of so many percent of the picture per frame is caught whatever the resolution).
         iterations: Gauss-Newton iterations at each level.
+        fine_iterations: Gauss-Newton iterations at full resolution (0: ``iterations``). Each accepted step
+            there moves the parts about 0.6 times as far as the one before (measured on Tai Chi: the solve
+            converges linearly), so four steps leave a part short of where its pixels put it, and the
+            shortfall carries into the next frame. See :meth:`accurate`.
         coarsest_width: the narrowest coarsest level the automatic ``levels`` allows [px].
         robust: Cauchy weights on the residuals (shadows, occlusion, background leaking in).
         reparam: spherical joints near their singularity re-parametrised at every step (no gimbal lock).
@@ -87,6 +91,7 @@ class TrackerOptions:
 
     levels: int = 0
     iterations: int = 4
+    fine_iterations: int = 0
     coarsest_width: int = 160
     robust: bool = True
     reparam: bool = True
@@ -127,6 +132,18 @@ class TrackerOptions:
         (confidence, restarts).
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15)
+
+    @classmethod
+    def accurate(cls) -> TrackerOptions:
+        """Eight Gauss-Newton iterations at full resolution instead of four: more accurate, about a third slower.
+
+        On 72 seeded 90-frame renderings (Tai Chi, the three CMU clips, the Xsens and the stocky bodies;
+        BENCHMARKS.md) the geometric mean of the median errors went 3.16 -> 2.71 px on seeds 0-3 and 3.12
+        -> 2.70 px on seeds 8-15, which played no part in choosing it, better on five of the six sequence
+        families of each set. Tai Chi runs at 28 frames per second end to end at 320x240 against 42, and
+        at 17 against 21 at 640x480. A single rendering can still go either way.
+        """
+        return cls(fine_iterations=8)
 
     @classmethod
     def paper(cls) -> TrackerOptions:
@@ -274,9 +291,9 @@ class Tracker:
         """
         self.body = body
         self.options = options or TrackerOptions()
-        if self.options.levels < 0 or self.options.iterations < 1:
-            raise InitError(f"levels {self.options.levels} must be >= 0 and iterations "
-                            f"{self.options.iterations} >= 1")
+        if self.options.levels < 0 or self.options.iterations < 1 or self.options.fine_iterations < 0:
+            raise InitError(f"levels {self.options.levels} must be >= 0, iterations "
+                            f"{self.options.iterations} >= 1 and fine_iterations {self.options.fine_iterations} >= 0")
         for name in self.options.restarts:
             if name not in RESTARTS:
                 raise NameNotFoundError("restart", name, RESTARTS)
@@ -382,8 +399,10 @@ class Tracker:
     def _solve(self, pyr: list[Level], tpls: list[_Template], pose: Pose) -> tuple[Pose, _Stats]:
         """Coarse to fine from ``pose``, aligning each level's templates."""
         stats: _Stats = (0.0, 1.0, 0)
+        opts = self.options
         for lv in reversed(range(len(pyr))):
-            pose, stats = self._align(pyr[lv], lv, pose, tpls[lv], self.options.iterations)
+            n_iter = opts.fine_iterations if lv == 0 and opts.fine_iterations > 0 else opts.iterations
+            pose, stats = self._align(pyr[lv], lv, pose, tpls[lv], n_iter)
         return pose, stats
 
     def _restart(self, pyr: list[Level], tpls: list[_Template], solved: tuple[Pose, _Stats],

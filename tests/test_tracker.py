@@ -29,6 +29,17 @@ def test_one_frame_pair_recovers_a_known_small_motion(body):
     assert np.array_equal(res[0].q, pair.q[0])
 
 
+def test_more_full_resolution_iterations_carry_the_solve_further(body):
+    """With one iteration per level the solve stops short of a known motion; more at full resolution finish it."""
+    m = taichi_motion(body, 40)
+    pair = Motion(q=m.q[[0, 2]], scale=m.scale[[0, 2]], fps=30, name="pair")
+    render = RenderOptions(noise_sigma=0, jpeg_quality=0)
+    _, short = _track(body, pair, render, TrackerOptions(iterations=1))
+    _, more = _track(body, pair, render, TrackerOptions(iterations=1, fine_iterations=6))
+    assert more.px[1] < 0.5 * short.px[1]
+    assert TrackerOptions.accurate().fine_iterations > TrackerOptions().iterations
+
+
 def test_short_sequence_under_full_conditions(body):
     m = taichi_motion(body, 30)
     _, err = _track(body, m, RenderOptions())
@@ -133,6 +144,8 @@ def test_bad_initial_pose_and_frame_size_are_refused(body):
     bad[8] = np.nan
     with pytest.raises(InitError, match="NaN"):
         Tracker(body, Pose(bad, 100.0))
+    with pytest.raises(InitError, match="fine_iterations -1"):
+        Tracker(body, Pose(q, 100.0), TrackerOptions(fine_iterations=-1))
     tr = Tracker(body, Pose(q, 100.0))
     tr.step(np.zeros((240, 320, 3), np.uint8))
     with pytest.raises(VideoError, match="began at 320x240"):
