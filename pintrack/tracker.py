@@ -137,11 +137,11 @@ class TrackerOptions:
     def accurate(cls) -> TrackerOptions:
         """Eight Gauss-Newton iterations at full resolution instead of four: more accurate, about a third slower.
 
-        On 72 seeded 90-frame renderings (Tai Chi, the three CMU clips, the Xsens and the stocky bodies;
-        BENCHMARKS.md) the geometric mean of the median errors went 3.16 -> 2.71 px on seeds 0-3 and 3.12
-        -> 2.70 px on seeds 8-15, which played no part in choosing it, better on five of the six sequence
-        families of each set. Tai Chi runs at 28 frames per second end to end at 320x240 against 42, and
-        at 17 against 21 at 640x480. A single rendering can still go either way.
+        On 96 seeded 90-frame renderings (seeds 0-15 of Tai Chi, the three CMU clips, the Xsens and the
+        stocky bodies; BENCHMARKS.md) the geometric mean of the median errors went 3.28 -> 2.66 px, lower
+        on 73 of the 96 and on every sequence family in median, mean and worst frame; on seeds 4-7, measured
+        only after the choice, 3.79 -> 2.55. Tai Chi runs at 28 frames per second end to end at 320x240
+        against 42, and at 17 against 21 at 640x480. A single rendering can still go either way.
         """
         return cls(fine_iterations=8)
 
