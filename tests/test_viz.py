@@ -66,6 +66,14 @@ def _screenshot(exe, page, out, ms, profile):
     return cv2.imread(str(out)).astype(int)
 
 
+def test_writing_the_preview_page_prints_no_server_address(body, tmp_path, capsys):
+    """The page is a file: the address of the server meshcat starts to export it would be a dead link."""
+    m = taichi_motion(body, 3)
+    page = write_page(tmp_path / "p.html", body, m.q)
+    assert page.stat().st_size > 10_000
+    assert capsys.readouterr().out == ""
+
+
 def test_preview_page_shows_the_body_and_plays_offline(body, tmp_path):
     exe = _chromium()
     m = taichi_motion(body, 90)

@@ -46,11 +46,16 @@ def look_at(vis: object) -> None:
     vis["/Cameras/default/rotated/<object>"].set_property("position", [0.0, 0.1, 3.8])  # type: ignore[index]
 
 
-def _scene(body: Body, q: NDArray[np.float64], fps: float, play: bool = True):  # noqa: ANN202
+def _scene(body: Body, q: NDArray[np.float64], fps: float, play: bool = True, quiet: bool = False):  # noqa: ANN202
+    import contextlib
+    import io
+
     import meshcat
     from meshcat.animation import Animation
 
-    vis = meshcat.Visualizer()
+    # meshcat prints the address of the server it starts; a page written to a file has no use for it
+    with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
+        vis = meshcat.Visualizer()
     vis.delete()
     names = add_parts(vis, body)
     look_at(vis)
@@ -75,7 +80,7 @@ def write_page(path: str | Path, body: Body, q: NDArray[np.float64], fps: float 
         q: (T, nq) configurations.
         fps: playback rate [1/s].
     """
-    vis = _scene(body, q, fps)
+    vis = _scene(body, q, fps, quiet=True)
     html = vis.static_html()
     proc = getattr(vis.window, "server_proc", None)  # the zmq server meshcat started for the export
     if proc is not None:
