@@ -17,10 +17,12 @@ from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
-from pintrack.tracker import Tracker, TrackerOptions
+from pintrack.tracker import PRESETS, Tracker, TrackerOptions
 
 METHODS = ("pintrack", "pintrack-accurate", "pintrack-flow", "paper-single-solve", "twist-torso", "two-stage-dis",
            "static")
+_PRESET_OF = {"pintrack": "pintrack", "pintrack-accurate": "accurate", "pintrack-flow": "flow",
+              "paper-single-solve": "paper"}  # benchmark method -> `pintrack track --method`
 
 
 @dataclass(frozen=True)
@@ -68,14 +70,8 @@ def make_tracker(method: str, body: Body, pose: Pose) -> Tracker | FlowFitTracke
     Bregler and Malik's twist for the torso (rotation about the camera origin); DIS optical flow then a
     fit; the pose held.
     """
-    if method == "pintrack":
-        return Tracker(body, pose, TrackerOptions())
-    if method == "pintrack-accurate":
-        return Tracker(body, pose, TrackerOptions.accurate())
-    if method == "pintrack-flow":
-        return Tracker(body, pose, TrackerOptions.flow())
-    if method == "paper-single-solve":
-        return Tracker(body, pose, TrackerOptions.paper())
+    if method in _PRESET_OF:
+        return Tracker(body, pose, PRESETS[_PRESET_OF[method]]())
     if method == "twist-torso":
         return Tracker(body, pose, TrackerOptions(twist_torso=True))
     if method == "two-stage-dis":

@@ -17,7 +17,7 @@ import numpy as np
 from pintrack.body import Body
 from pintrack.errors import NameNotFoundError, PintrackError
 from pintrack.io import VideoReader, check_writable, read_init, read_result, write_result
-from pintrack.tracker import FrameResult, Tracker, TrackerOptions
+from pintrack.tracker import PRESETS, FrameResult, Tracker, TrackerOptions
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -33,8 +33,7 @@ def _progress(total: int | None, desc: str, enabled: bool = True):  # noqa: ANN2
 
 
 def _method(name: str) -> TrackerOptions:
-    presets = {"paper": TrackerOptions.paper, "flow": TrackerOptions.flow, "accurate": TrackerOptions.accurate}
-    return presets.get(name, TrackerOptions)()
+    return PRESETS[name]()
 
 
 def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dict[str, np.ndarray]:
@@ -376,7 +375,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--init", required=True, help="initial pose JSON {q, scale}")
     t.add_argument("--out", required=True, help="result .npz")
     t.add_argument("--body", default=None, help=body_help)
-    t.add_argument("--method", choices=["pintrack", "accurate", "flow", "paper"], default="pintrack",
+    t.add_argument("--method", choices=list(PRESETS), default="pintrack",
                    help="pintrack (robust, coarse-to-fine, anchored); accurate: the same with twice the iterations "
                    "at full resolution (more accurate, about a third slower); flow: pintrack started from dense "
                    "optical flow's prediction (for real video: fast limbs, plain clothes); paper: one linear solve "

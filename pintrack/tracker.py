@@ -186,6 +186,9 @@ class FrameResult:
 
 _Stats = tuple[float, float, int]  # RMS residual [grey], inlier share, number of pixels
 RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
+# the option sets `pintrack track --method` names, for the command line and the benchmark alike
+PRESETS = {"pintrack": TrackerOptions, "accurate": TrackerOptions.accurate, "flow": TrackerOptions.flow,
+           "paper": TrackerOptions.paper}
 
 
 class _Evaluation(NamedTuple):
