@@ -119,6 +119,10 @@ class Body:
         self.moved_by = _moved_by(self.model, self.parts)
         self.chains: tuple[Chain, ...] = _find_chains(self.model, self.parts)
         self.link_names = tuple(f.name for f in self.model.frames if f.type == pin.FrameType.BODY)
+        # the parts' constants stacked once: part_poses runs at every solver step
+        self._part_joints = [p.joint_id for p in self.parts]
+        self._part_centres = np.array([p.centre for p in self.parts]).reshape(-1, 3)
+        self._part_rotations = np.array([p.rotation for p in self.parts]).reshape(-1, 3, 3)
 
     @classmethod
     def from_urdf(cls, path: str | Path | None = None) -> Body:
@@ -189,14 +193,17 @@ class Body:
         Returns:
             centres: (P, 3) float64 ellipsoid centres [m]; rotations: (P, 3, 3) float64 axes (columns).
         """
-        oMi = self.joint_placements(q, data)
-        centres = np.empty((len(self.parts), 3))
-        rots = np.empty((len(self.parts), 3, 3))
-        for k, p in enumerate(self.parts):
-            m = oMi[p.joint_id]
-            centres[k] = m.rotation @ p.centre + m.translation
-            rots[k] = m.rotation @ p.rotation
-        return centres, rots
+        data = self.model.createData() if data is None else data
+        pin.forwardKinematics(self.model, data, q)
+        frames = self.part_frames(data)
+        rot = frames[:, :3, :3]
+        centres = np.einsum("kij,kj->ki", rot, self._part_centres) + frames[:, :3, 3]
+        return centres, np.matmul(rot, self._part_rotations)
+
+    def part_frames(self, data: pin.Data) -> NDArray[np.float64]:
+        """(P, 4, 4) float64 camera-frame placement of every part's joint frame, as ``data`` holds them [m]."""
+        oMi = data.oMi
+        return np.array([oMi[j].homogeneous for j in self._part_joints]).reshape(-1, 4, 4)
 
     def joint_centres(self, q: NDArray[np.float64], data: pin.Data | None = None) -> NDArray[np.float64]:
         """(G, 3) float64 camera-frame centre of every joint group [m] (the scoring points with part centres)."""

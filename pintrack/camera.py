@@ -47,7 +47,14 @@ class Camera:
         Returns:
             (..., 2) float64 continuous pixel coordinates (u, v) [px].
         """
-        return self.scale_px_per_m * np.asarray(points)[..., :2] + self.centre
+        p = np.asarray(points)
+        out = np.empty(p.shape[:-1] + (2,))
+        # column by column: numpy's element-wise loops over rows of 2 or 3 values cost ten times more
+        np.multiply(p[..., 0], self.scale_px_per_m, out=out[..., 0])
+        out[..., 0] += self.width / 2.0
+        np.multiply(p[..., 1], self.scale_px_per_m, out=out[..., 1])
+        out[..., 1] += self.height / 2.0
+        return out
 
     def unproject(self, pixels: NDArray[np.float64], depth: NDArray[np.float64] | float = 0.0) -> NDArray[np.float64]:
         """Camera-frame points that project to ``pixels``.

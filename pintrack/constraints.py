@@ -129,33 +129,54 @@ def pixel_flow(
     return flow
 
 
-def _features(points: NDArray[np.float64], grad: NDArray[np.float64], scale_px_per_m: float) -> NDArray[np.float64]:
-    """(N, 6) float64 a pixel's features s [Ix X + Iy Y, Ix, Iy, -Iy Z, Ix Z, Iy X - Ix Y]."""
+def _features(points: NDArray[np.float64], grad: NDArray[np.floating], scale_px_per_m: float) -> NDArray[np.float64]:
+    """(N, 6) float64 a pixel's features s [Ix X + Iy Y, Ix, Iy, -Iy Z, Ix Z, Iy X - Ix Y].
+
+    Returned as the transpose of a (6, N) array: each feature is filled as one contiguous row, which costs
+    half as much as stacking columns, and the per-part sums of :func:`normal_equations` read rows.
+    """
+    f = np.empty((6, len(points)))
     ix, iy = grad[:, 0], grad[:, 1]
     x, y, z = points[:, 0], points[:, 1], points[:, 2]
-    return scale_px_per_m * np.stack([ix * x + iy * y, ix, iy, -iy * z, ix * z, iy * x - ix * y], axis=1)
+    np.multiply(ix, x, out=f[0])
+    f[0] += iy * y
+    f[1] = ix
+    f[2] = iy
+    np.multiply(iy, z, out=f[3])
+    np.negative(f[3], out=f[3])
+    np.multiply(ix, z, out=f[4])
+    np.multiply(iy, x, out=f[5])
+    f[5] -= ix * y
+    f *= scale_px_per_m
+    return f.T
 
 
-def _part_blocks(
-    motion: MotionModel, part: NDArray[np.intp]
-) -> Iterator[tuple[slice | NDArray[np.intp], NDArray[np.float64]]]:
-    """Per part with pixels: their indices (a slice when ``part`` is sorted) and its (6, n) feature-to-row matrix.
+def _feature_maps(motion: MotionModel) -> NDArray[np.float64]:
+    """(P, 6, n) float64 each part's feature-to-row matrix T_k: a pixel's row is its features times T_k.
 
     Row 0 picks the scale column; rows 1-5 are the part's twists [Vx, Vy, Wx, Wy, Wz] with the scale
     column cleared (the scale's row is the feature Ix X + Iy Y alone).
     """
     twists = motion.part_twists()  # (P, 5, n)
+    maps = np.zeros((twists.shape[0], 6, twists.shape[2]))
+    maps[:, 1:] = twists
+    maps[:, 1:, 0] = 0.0
+    maps[:, 0, 0] = 1.0
+    return maps
+
+
+def _part_blocks(
+    motion: MotionModel, part: NDArray[np.intp]
+) -> Iterator[tuple[slice | NDArray[np.intp], NDArray[np.float64]]]:
+    """Per part with pixels: their indices (a slice when ``part`` is sorted) and its (6, n) matrix T_k."""
+    maps = _feature_maps(motion)
     ordered = bool(np.all(part[1:] >= part[:-1]))  # pixels grouped by part (as the tracker keeps them): slices
     order = None if ordered else np.argsort(part, kind="stable")
-    bounds = np.searchsorted(part if order is None else part[order], np.arange(twists.shape[0] + 1))
-    for k in range(twists.shape[0]):
+    bounds = np.searchsorted(part if order is None else part[order], np.arange(maps.shape[0] + 1))
+    for k in range(maps.shape[0]):
         a, b = int(bounds[k]), int(bounds[k + 1])
         if b > a:
-            t = np.zeros((6, twists.shape[2]))
-            t[0, 0] = 1.0
-            t[1:] = twists[k]
-            t[1:, 0] = 0.0
-            yield (slice(a, b) if order is None else order[a:b]), t
+            yield (slice(a, b) if order is None else order[a:b]), maps[k]
 
 
 def constraint_rows(
@@ -188,7 +209,7 @@ def normal_equations(
     motion: MotionModel,
     points: NDArray[np.float64],
     part: NDArray[np.intp],
-    grad: NDArray[np.float64],
+    grad: NDArray[np.floating],
     scale_px_per_m: float,
     weights: NDArray[np.float64],
     residual: NDArray[np.float64],
@@ -203,7 +224,7 @@ def normal_equations(
         motion: the twists at the current pose.
         points: (N, 3) camera-frame surface points [m].
         part: (N,) their parts.
-        grad: (N, 2) their image gradients [grey/px].
+        grad: (N, 2) float32 or float64 their image gradients [grey/px].
         scale_px_per_m: the level's scale s [px/m].
         weights: (N,) weight of each row.
         residual: (N,) residual of each row [grey].
@@ -211,12 +232,21 @@ def normal_equations(
     Returns:
         (n, n) float64 normal matrix and (n,) float64 gradient vector.
     """
-    feats = _features(points, grad, scale_px_per_m)
     n = motion.linear.shape[0]
-    hess = np.zeros((n, n))
-    vec = np.zeros(n)
-    fw = feats * weights[:, None]
-    for idx, t in _part_blocks(motion, part):
-        hess += t.T @ (fw[idx].T @ feats[idx]) @ t
-        vec += t.T @ (fw[idx].T @ residual[idx])
-    return hess, vec
+    n_parts = motion.active.shape[0]
+    if not bool(np.all(part[1:] >= part[:-1])):
+        order = np.argsort(part, kind="stable")
+        points, part, grad, weights, residual = points[order], part[order], grad[order], weights[order], residual[order]
+    feats = _features(points, grad, scale_px_per_m).T  # (6, N)
+    fw = feats * weights
+    bounds = np.searchsorted(part, np.arange(n_parts + 1))
+    gram = np.zeros((n_parts, 6, 6))  # G_k^T W G_k per part
+    rhs = np.zeros((n_parts, 6))  # G_k^T W r per part
+    for k in range(n_parts):
+        a, b = int(bounds[k]), int(bounds[k + 1])
+        if b > a:
+            np.matmul(fw[:, a:b], feats[:, a:b].T, out=gram[k])
+            np.matmul(fw[:, a:b], residual[a:b], out=rhs[k])
+    maps = _feature_maps(motion)
+    flat = maps.reshape(-1, n)  # (P * 6, n): sum_k T_k^T M_k is one product of the stacked blocks
+    return flat.T @ np.matmul(gram, maps).reshape(-1, n), flat.T @ rhs.reshape(-1)

@@ -40,15 +40,17 @@ class Level:
         h, w = self.shape
         if len(uv) == 0:
             return np.zeros((0, 3), dtype=np.float32), np.zeros(0, dtype=bool)
-        x = (uv[:, 0] - 0.5).astype(np.float32)
-        y = (uv[:, 1] - 0.5).astype(np.float32)
+        n = len(uv)
+        # the points folded into rows of 64: remap runs a third faster on such maps than on one column, and
+        # its maps must have fewer than 2**15 rows (wider rows past two million points)
+        width = 64 * (1 + n // (64 * 32767))
+        flat_x = np.zeros(n + (-n % width), dtype=np.float32)
+        flat_y = np.zeros_like(flat_x)
+        x, y = flat_x[:n], flat_y[:n]
+        np.subtract(uv[:, 0], 0.5, out=x, casting="unsafe")
+        np.subtract(uv[:, 1], 0.5, out=y, casting="unsafe")
         inside = (x >= 0) & (y >= 0) & (x <= w - 1) & (y <= h - 1)
-        n = len(x)
-        if n < 2**15:
-            mx, my = x[:, None], y[:, None]
-        else:  # remap's maps must have fewer than 2**15 rows: fold the points into rows of 1024
-            pad = -n % 1024
-            mx, my = np.pad(x, (0, pad)).reshape(-1, 1024), np.pad(y, (0, pad)).reshape(-1, 1024)
+        mx, my = flat_x.reshape(-1, width), flat_y.reshape(-1, width)
         out = cv2.remap(self.stack, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         return np.asarray(out, dtype=np.float32).reshape(-1, 3)[:n], inside
 

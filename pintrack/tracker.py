@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Any, NamedTuple
 
 import cv2
@@ -219,11 +220,28 @@ class _Template:
     gain: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     bias: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     source: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+    group: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))  # source * P + part
 
     @property
     def n_sources(self) -> int:
         """Number of templates merged into this one."""
         return int(self.source.max()) + 1 if len(self.source) else 1
+
+    @cached_property
+    def local_h(self) -> NDArray[np.float64]:
+        """(N, 4) float64 the joint-frame points [m] with a fourth coordinate 1 (see :data:`_Frames`)."""
+        return np.concatenate([self.local, np.ones((len(self.local), 1))], axis=1)
+
+    @cached_property
+    def runs(self) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """Starts (R,) of the runs of equal ``group`` and the group (R,) of each.
+
+        The merge keeps each part's pixels together and, within a part, in source order, so every group is
+        one run: its sums are one ``np.add.reduceat`` instead of a ``np.bincount`` per quantity.
+        """
+        g = self.group
+        starts = np.flatnonzero(np.r_[True, g[1:] != g[:-1]]) if len(g) else np.zeros(0, dtype=np.intp)
+        return starts, g[starts]
 
 
 def _merged(tpls: list[_Template], n_parts: int) -> _Template:
@@ -241,24 +259,35 @@ def _merged(tpls: list[_Template], n_parts: int) -> _Template:
         part=part[order], local=np.concatenate([t.local for t in tpls])[order],
         value=np.concatenate([t.value for t in tpls])[order], grad=np.concatenate([t.grad for t in tpls])[order],
         weight=np.concatenate([t.weight for t in tpls])[order], gain=np.ones(n), bias=np.zeros(n),
-        source=source[order],
+        source=source[order], group=source[order] * n_parts + part[order],
     )
 
 
-_Frames = tuple[NDArray[np.float64], NDArray[np.float64]]  # (P, 3, 3) rotations, (P, 3) origins [m]
+_Frames = NDArray[np.float64]
+"""(P, 4, 3) each part's joint frame as a right factor of homogeneous points: ``[p, 1] @ F[k]`` is the
+camera-frame point [m] of joint-frame point p of part k (rows 0-2 the transposed rotation, row 3 the origin)."""
 
 
 def _joint_frames(body: Body, data: pin.Data) -> _Frames:
-    """Camera-frame rotation and origin of every part's joint frame, as ``data`` holds them."""
-    rots = np.array([data.oMi[p.joint_id].rotation for p in body.parts])
-    trans = np.array([data.oMi[p.joint_id].translation for p in body.parts])
-    return rots, trans
+    """The joint frames (:data:`_Frames`) of every part, as ``data`` holds them."""
+    return body.part_frames(data)[:, :3, :].transpose(0, 2, 1)
 
 
 def _world_points(frames: _Frames, tpl: _Template) -> NDArray[np.float64]:
     """(N, 3) camera-frame points [m] of a template's joint-frame points."""
-    rots, trans = frames
-    return np.asarray(np.einsum("nij,nj->ni", rots[tpl.part], tpl.local) + trans[tpl.part])
+    part, local = tpl.part, tpl.local_h
+    if len(part) > 64 and bool(np.all(part[1:] >= part[:-1])):
+        # grouped by part (as templates are): one product per part costs a fifth of a gather of every
+        # pixel's frame, and the homogeneous point adds the origin in the same product (numpy's
+        # element-wise loops over rows of 2 or 3 are slow)
+        out = np.empty((len(part), 3))
+        bounds = np.searchsorted(part, np.arange(len(frames) + 1))
+        for k in range(len(frames)):
+            a, b = int(bounds[k]), int(bounds[k + 1])
+            if b > a:
+                np.matmul(local[a:b], frames[k], out=out[a:b])
+        return out
+    return np.asarray(np.einsum("nj,nji->ni", local, frames[part]))
 
 
 def _part_moments(part: NDArray[np.intp], n: int, w: NDArray[np.float64], x: NDArray[np.float64],
@@ -602,9 +631,9 @@ class Tracker:
         samp, inside = img.sample(cam.project(pts))
         val = samp[:, 0].astype(np.float64)
         w = tpl.weight * inside
-        group = tpl.source * n_parts + tpl.part
+        group = tpl.group
         if opts.photometric:
-            self._fit_photometric(tpl, group, val, w)
+            self._fit_photometric(tpl, val, w)
         res = val - (tpl.gain[group] * tpl.value + tpl.bias[group])
         n_sources = tpl.n_sources
         if n_sources > 1:  # source 1 is the first-frame appearance model, scored by its pixels' own weights
@@ -617,8 +646,9 @@ class Tracker:
                 sigmas.append(max(1.4826 * float(np.median(np.abs(res[sel]))) if np.any(sel) else 1.0, 1.0))
         if opts.robust:
             c = 2.385 * (np.asarray(sigmas)[tpl.source] if n_sources > 1 else sigmas[0])
-            rw = 1.0 / (1.0 + (res / c) ** 2)
-            rho = w * 0.5 * c**2 * np.log1p((res / c) ** 2)
+            r2 = (res / c) ** 2
+            rw = 1.0 / (1.0 + r2)
+            rho = w * 0.5 * c**2 * np.log1p(r2)
         else:
             rw = np.ones_like(res)
             rho = w * 0.5 * res**2
@@ -631,7 +661,7 @@ class Tracker:
         evidence = np.bincount(tpl.part, ww, n_parts)
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
         if jacobian:
-            g = tpl.grad if opts.template_gradient else samp[:, 1:].astype(np.float64)
+            g = tpl.grad if opts.template_gradient else samp[:, 1:]  # float32: _features reads its columns
             hess, grad = normal_equations(motion, pts, tpl.part, g, cam.scale_px_per_m, ww, res)
             if opts.prior_pixels > 0:
                 hess += self._prior(motion, cam, frames)
@@ -669,10 +699,18 @@ class Tracker:
         return float(np.sum((sw * ncc)[ok]) / np.sum(sw[ok])), np.where(ok, ncc, np.nan)
 
     @staticmethod
-    def _fit_photometric(tpl: _Template, group: NDArray[np.intp], val: NDArray[np.float64],
-                         w: NDArray[np.float64]) -> None:
+    def _fit_photometric(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64]) -> None:
         """Per source and part brightness gain and offset (weighted least squares of frame on template), kept sane."""
-        sw, mx, my, vx, _, cxy = _part_moments(group, len(tpl.gain), w, tpl.value, val)
+        starts, groups = tpl.runs
+        x = tpl.value
+        wx = w * x
+        sums = np.zeros((len(tpl.gain), 5))
+        sums[groups] = np.add.reduceat(np.stack([w, wx, w * val, wx * x, wx * val]), starts, axis=1).T
+        sw = sums[:, 0]
+        sws = np.maximum(sw, 1e-9)
+        mx, my = sums[:, 1] / sws, sums[:, 2] / sws
+        vx = sums[:, 3] / sws - mx**2
+        cxy = sums[:, 4] / sws - mx * my
         ok = sw > 20
         # a ridge towards gain 1 keeps flat (textureless) parts from fitting an arbitrary gain
         gain = np.where(ok, (cxy + 4.0) / (vx + 4.0), 1.0)

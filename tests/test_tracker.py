@@ -8,7 +8,7 @@ from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
-from pintrack.tracker import Tracker, TrackerOptions
+from pintrack.tracker import Tracker, TrackerOptions, _joint_frames, _Template, _world_points
 
 
 def _track(body: Body, motion: Motion, render: RenderOptions, options: TrackerOptions | None = None):
@@ -163,3 +163,26 @@ def test_parts_below_the_picture_are_held_and_the_rest_is_tracked(body):
     assert np.max(np.abs(q[:, 7:][:, legs] - q[0, 7:][legs])) < 0.2  # no pixels: held, not flung
     held = frame_errors(body, m.q, m.scale, np.repeat(m.q[:1], len(m), 0), np.repeat(m.scale[:1], len(m)), (320, 240))
     assert held.px[-1] > 3.0 and err.px[-1] < 0.5 * held.px[-1]
+
+
+def test_template_points_are_placed_alike_grouped_by_part_or_not(body):
+    """The per-part product (pixels grouped by part) and the per-pixel gather give the same camera points."""
+    rng = np.random.default_rng(3)
+    data = body.model.createData()
+    m = taichi_motion(body, 5)
+    body.part_poses(m.q[4], data)
+    frames_ = _joint_frames(body, data)
+    n = 500
+    part = np.sort(rng.integers(0, len(body.parts), n))
+    local = rng.normal(0, 0.1, (n, 3))
+
+    def tpl(p, x):
+        return _Template(part=p, local=x, value=np.zeros(len(p)), grad=np.zeros((len(p), 2)), weight=np.ones(len(p)))
+
+    grouped = _world_points(frames_, tpl(part, local))
+    shuffle = rng.permutation(n)
+    scattered = _world_points(frames_, tpl(part[shuffle], local[shuffle]))
+    assert np.allclose(grouped[shuffle], scattered, atol=1e-12)
+    k = int(part[0])
+    joint = data.oMi[body.parts[k].joint_id]
+    assert np.allclose(grouped[0], joint.rotation @ local[0] + joint.translation, atol=1e-12)
