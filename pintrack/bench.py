@@ -19,9 +19,9 @@ from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
 from pintrack.tracker import PRESETS, Tracker, TrackerOptions
 
-METHODS = ("pintrack", "pintrack-accurate", "pintrack-flow", "paper-single-solve", "twist-torso", "two-stage-dis",
+METHODS = ("pintrack", "pintrack-fast", "pintrack-flow", "paper-single-solve", "twist-torso", "two-stage-dis",
            "static")
-_PRESET_OF = {"pintrack": "pintrack", "pintrack-accurate": "accurate", "pintrack-flow": "flow",
+_PRESET_OF = {"pintrack": "pintrack", "pintrack-fast": "fast", "pintrack-flow": "flow",
               "paper-single-solve": "paper"}  # benchmark method -> `pintrack track --method`
 
 
@@ -65,7 +65,7 @@ CONDITIONS = (
 def make_tracker(method: str, body: Body, pose: Pose) -> Tracker | FlowFitTracker | StaticTracker:
     """A tracker for one benchmark method.
 
-    pintrack as shipped; with eight iterations at full resolution (``--method accurate``); started from
+    pintrack as shipped; with four iterations at full resolution, not eight (``--method fast``); started from
     the DIS flow prediction (``--method flow``); the paper's single linear solve per frame; pintrack with
     Bregler and Malik's twist for the torso (rotation about the camera origin); DIS optical flow then a
     fit; the pose held.

@@ -376,8 +376,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--out", required=True, help="result .npz")
     t.add_argument("--body", default=None, help=body_help)
     t.add_argument("--method", choices=list(PRESETS), default="pintrack",
-                   help="pintrack (robust, coarse-to-fine, anchored); accurate: the same with twice the iterations "
-                   "at full resolution (more accurate, about a third slower); flow: pintrack started from dense "
+                   help="pintrack (robust, coarse-to-fine, anchored); fast: the same with half the iterations "
+                   "at full resolution (less accurate, about two fifths faster); flow: pintrack started from dense "
                    "optical flow's prediction (for real video: fast limbs, plain clothes); paper: one linear solve "
                    "per frame")
     t.add_argument("--preview", action="store_true", help="show the pose live in the meshcat viewer")

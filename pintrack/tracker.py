@@ -42,7 +42,11 @@ class TrackerOptions:
         fine_iterations: Gauss-Newton iterations at full resolution (0: ``iterations``). Each accepted step
             there moves the parts about 0.6 times as far as the one before (measured on Tai Chi: the solve
             converges linearly), so four steps leave a part short of where its pixels put it, and the
-            shortfall carries into the next frame. See :meth:`accurate`.
+            shortfall carries into the next frame. Eight against four, on 96 seeded 90-frame renderings
+            (seeds 0-15 of Tai Chi, the three CMU clips, the Xsens and the stocky bodies; BENCHMARKS.md):
+            the geometric mean of the median errors 3.31 -> 2.63 px, lower on 77 of the 96 and on every
+            sequence family in median, mean and worst frame, for about a third of the speed (see
+            :meth:`fast`). A single rendering can still go either way.
         coarsest_width: the narrowest coarsest level the automatic ``levels`` allows [px].
         robust: Cauchy weights on the residuals (shadows, occlusion, background leaking in).
         reparam: spherical joints near their singularity re-parametrised at every step (no gimbal lock).
@@ -92,7 +96,7 @@ class TrackerOptions:
 
     levels: int = 0
     iterations: int = 4
-    fine_iterations: int = 0
+    fine_iterations: int = 8
     coarsest_width: int = 160
     robust: bool = True
     reparam: bool = True
@@ -131,25 +135,24 @@ class TrackerOptions:
         error went 0.320 / 0.304 / 0.215 -> 0.228 / 0.207 / 0.161 shoulder widths; every weight from 0.1 to
         0.5 did better than 1 on the mean of the three (BENCHMARKS.md). The model still scores the frames
         (confidence, restarts).
+
+        It keeps four iterations at full resolution: with eight the clips went 0.257 / 0.201 / 0.163.
         """
-        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15)
+        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0)
 
     @classmethod
-    def accurate(cls) -> TrackerOptions:
-        """Eight Gauss-Newton iterations at full resolution instead of four: more accurate, about a third slower.
+    def fast(cls) -> TrackerOptions:
+        """Four Gauss-Newton iterations at full resolution instead of eight: faster, less accurate.
 
-        On 96 seeded 90-frame renderings (seeds 0-15 of Tai Chi, the three CMU clips, the Xsens and the
-        stocky bodies; BENCHMARKS.md) the geometric mean of the median errors went 3.28 -> 2.66 px, lower
-        on 73 of the 96 and on every sequence family in median, mean and worst frame; on seeds 4-7, measured
-        only after the choice, 3.79 -> 2.55. Tai Chi runs at 28 frames per second end to end at 320x240
-        against 42, and at 17 against 21 at 640x480. A single rendering can still go either way.
+        Tai Chi runs at about 54 frames per second end to end at 320x240 against 38 (26 against 22 at
+        640x480); on the 96 renderings of ``fine_iterations`` the median error is about a quarter higher.
         """
-        return cls(fine_iterations=8)
+        return cls(fine_iterations=0)
 
     @classmethod
     def paper(cls) -> TrackerOptions:
         """The paper's method: one linear least-squares solve per frame, full resolution, no weights."""
-        return cls(levels=1, iterations=1, robust=False, keyframe_weight=0.0, photometric=False,
+        return cls(levels=1, iterations=1, fine_iterations=0, robust=False, keyframe_weight=0.0, photometric=False,
                    template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=())
 
 
@@ -188,7 +191,7 @@ class FrameResult:
 _Stats = tuple[float, float, int]  # RMS residual [grey], inlier share, number of pixels
 RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 # the option sets `pintrack track --method` names, for the command line and the benchmark alike
-PRESETS = {"pintrack": TrackerOptions, "accurate": TrackerOptions.accurate, "flow": TrackerOptions.flow,
+PRESETS = {"pintrack": TrackerOptions, "fast": TrackerOptions.fast, "flow": TrackerOptions.flow,
            "paper": TrackerOptions.paper}
 
 

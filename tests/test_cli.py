@@ -31,7 +31,7 @@ def test_track_writes_one_row_per_frame_with_frame_0_as_given(sequence, tmp_path
 
 def test_every_method_of_track_runs_from_the_command_line(sequence, tmp_path):
     truth = read_result(sequence / "truth.npz")
-    for method in ("accurate", "flow", "paper"):
+    for method in ("fast", "flow", "paper"):
         out = tmp_path / f"{method}.npz"
         assert main(["track", str(sequence / "video.mkv"), "--init", str(sequence / "init.json"), "--out", str(out),
                      "--method", method, "--quiet"]) == 0

@@ -34,10 +34,10 @@ def test_more_full_resolution_iterations_carry_the_solve_further(body):
     m = taichi_motion(body, 40)
     pair = Motion(q=m.q[[0, 2]], scale=m.scale[[0, 2]], fps=30, name="pair")
     render = RenderOptions(noise_sigma=0, jpeg_quality=0)
-    _, short = _track(body, pair, render, TrackerOptions(iterations=1))
+    _, short = _track(body, pair, render, TrackerOptions(iterations=1, fine_iterations=0))
     _, more = _track(body, pair, render, TrackerOptions(iterations=1, fine_iterations=6))
     assert more.px[1] < 0.5 * short.px[1]
-    assert TrackerOptions.accurate().fine_iterations > TrackerOptions().iterations
+    assert TrackerOptions().fine_iterations > TrackerOptions.fast().iterations
 
 
 def test_short_sequence_under_full_conditions(body):
