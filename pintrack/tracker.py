@@ -124,7 +124,9 @@ class TrackerOptions:
         """For real video: each frame starts from the pose that dense optical flow (DIS) predicts.
 
         On the real clips of ../shared/data/video (fast hands, plain clothes) this cuts the elbow and wrist
-        error by about a third; on the textured synthetic sequences it does not help (see BENCHMARKS.md).
+        error by about a third. On 96 seeded synthetic renderings it is level with the default (geometric
+        mean of the median errors 2.70 against 2.63 px: better on the CMU clips, worse on Tai Chi), at about
+        two thirds of its speed (BENCHMARKS.md).
         Every spherical joint is re-parametrised at every step here: on those clips (with the model below
         at weight 1) that gave 0.315 / 0.245 / 0.204 shoulder widths against 0.277 / 0.351 / 0.261 with
         the default 60-degree rule.
@@ -144,7 +146,7 @@ class TrackerOptions:
     def fast(cls) -> TrackerOptions:
         """Four Gauss-Newton iterations at full resolution instead of eight: faster, less accurate.
 
-        Tai Chi runs at about 54 frames per second end to end at 320x240 against 38 (26 against 22 at
+        Tai Chi runs at about 56 frames per second end to end at 320x240 against 40 (27 against 22 at
         640x480); on the 96 renderings of ``fine_iterations`` the median error is about a quarter higher.
         """
         return cls(fine_iterations=0)
