@@ -45,7 +45,7 @@ class TrackerOptions:
             shortfall carries into the next frame. Eight against four, on 96 seeded 90-frame renderings
             (seeds 0-15 of Tai Chi, the three CMU clips, the Xsens and the stocky bodies; BENCHMARKS.md):
             the geometric mean of the median errors 3.31 -> 2.63 px, lower on 77 of the 96 and on every
-            sequence family in median, mean and worst frame, for about a third of the speed (see
+            sequence family in median, mean and worst frame, at about seven tenths of the speed (see
             :meth:`fast`). A single rendering can still go either way.
         coarsest_width: the narrowest coarsest level the automatic ``levels`` allows [px].
         robust: Cauchy weights on the residuals (shadows, occlusion, background leaking in).
