@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 from pathlib import Path
 
 import numpy as np
@@ -47,9 +49,6 @@ def look_at(vis: object) -> None:
 
 
 def _scene(body: Body, q: NDArray[np.float64], fps: float, play: bool = True, quiet: bool = False):  # noqa: ANN202
-    import contextlib
-    import io
-
     import meshcat
     from meshcat.animation import Animation
 
