@@ -41,12 +41,14 @@ class TrackerOptions:
         iterations: Gauss-Newton iterations at each level.
         fine_iterations: Gauss-Newton iterations at full resolution (0: ``iterations``). Each accepted step
             there moves the parts about 0.6 times as far as the one before (measured on Tai Chi: the solve
-            converges linearly), so four steps leave a part short of where its pixels put it, and the
-            shortfall carries into the next frame. Eight against four, on 96 seeded 90-frame renderings
-            (seeds 0-15 of Tai Chi, the three CMU clips, the Xsens and the stocky bodies; BENCHMARKS.md):
-            the geometric mean of the median errors 3.31 -> 2.63 px, lower on 77 of the 96 and on every
-            sequence family in median, mean and worst frame, at about seven tenths of the speed (see
-            :meth:`fast`). A single rendering can still go either way.
+            converges linearly, in part because the brightness gain and offset are refitted between pose
+            steps; solving them jointly converged faster and tracked worse, BENCHMARKS.md), so four steps
+            leave a part short of where its pixels put it, and the shortfall carries into the next frame.
+            Eight against four, on 96 seeded 90-frame renderings (seeds 0-15 of Tai Chi, the three CMU
+            clips, the Xsens and the stocky bodies; BENCHMARKS.md): the geometric mean of the median errors
+            3.31 -> 2.63 px, lower on 77 of the 96 and on every sequence family in median, mean and worst
+            frame, at about seven tenths of the speed (see :meth:`fast`). A single rendering can still go
+            either way.
         coarsest_width: the narrowest coarsest level the automatic ``levels`` allows [px].
         robust: Cauchy weights on the residuals (shadows, occlusion, background leaking in).
         reparam: spherical joints near their singularity re-parametrised at every step (no gimbal lock).
@@ -57,6 +59,12 @@ class TrackerOptions:
             frame's (0 = off). It scales the cost only: the confidence and the photometric fit count the
             model's pixels in full whatever the weight.
         photometric: fit a brightness gain and offset per part and template (shading changes).
+        gain_range: (low, high) the fitted gain is kept within (low <= 1 <= high). A part that has slid off
+            its texture correlates poorly with its template, and a free gain fades the template's contrast
+            to match: the part's cost then falls without the part coming back. With (0.5, 2), the range
+            before, the geometric mean of the median errors on 96 seeded 90-frame renderings was 2.63 px;
+            with (0.7, 1 / 0.7) it is 2.42, lower on 60 of them (chosen on seeds 0-3, 2.74 -> 2.22; seeds
+            4-15, which played no part in it, 2.60 -> 2.50; BENCHMARKS.md).
         template_gradient: use the template's gradient at its own pixel (the paper's single linear system)
             instead of the warped current frame's.
         max_points: at most this many template pixels per level and template (a fixed-seed subset).
@@ -103,6 +111,7 @@ class TrackerOptions:
     reparam_from_deg: float = 60.0
     keyframe_weight: float = 1.0
     photometric: bool = True
+    gain_range: tuple[float, float] = (0.7, 1 / 0.7)
     template_gradient: bool = False
     max_points: int = 5000
     damping: float = 1e-3
@@ -139,8 +148,10 @@ class TrackerOptions:
         (confidence, restarts).
 
         It keeps four iterations at full resolution: with eight the clips went 0.257 / 0.201 / 0.163.
+        It keeps the wider gain range of before, (0.5, 2): with the default's the clips went 0.274 / 0.206 /
+        0.146 -> 0.298 / 0.241 / 0.142.
         """
-        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0)
+        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0))
 
     @classmethod
     def fast(cls) -> TrackerOptions:
@@ -331,6 +342,9 @@ class Tracker:
         if self.options.levels < 0 or self.options.iterations < 1 or self.options.fine_iterations < 0:
             raise InitError(f"levels {self.options.levels} must be >= 0, iterations "
                             f"{self.options.iterations} >= 1 and fine_iterations {self.options.fine_iterations} >= 0")
+        low, high = self.options.gain_range
+        if not (np.isfinite(low) and np.isfinite(high) and 0 < low <= 1 <= high):
+            raise InitError(f"gain_range {tuple(self.options.gain_range)} must hold 1: 0 < low <= 1 <= high")
         for name in self.options.restarts:
             if name not in RESTARTS:
                 raise NameNotFoundError("restart", name, RESTARTS)
@@ -638,7 +652,7 @@ class Tracker:
         w = tpl.weight * inside
         group = tpl.group
         if opts.photometric:
-            self._fit_photometric(tpl, val, w)
+            self._fit_photometric(tpl, val, w, opts.gain_range)
         res = val - (tpl.gain[group] * tpl.value + tpl.bias[group])
         n_sources = tpl.n_sources
         if n_sources > 1:  # source 1 is the first-frame appearance model, scored by its pixels' own weights
@@ -704,7 +718,8 @@ class Tracker:
         return float(np.sum((sw * ncc)[ok]) / np.sum(sw[ok])), np.where(ok, ncc, np.nan)
 
     @staticmethod
-    def _fit_photometric(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64]) -> None:
+    def _fit_photometric(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64],
+                         gain_range: tuple[float, float]) -> None:
         """Per source and part brightness gain and offset (weighted least squares of frame on template), kept sane."""
         starts, groups = tpl.runs
         x = tpl.value
@@ -719,6 +734,6 @@ class Tracker:
         ok = sw > 20
         # a ridge towards gain 1 keeps flat (textureless) parts from fitting an arbitrary gain
         gain = np.where(ok, (cxy + 4.0) / (vx + 4.0), 1.0)
-        gain = np.clip(gain, 0.5, 2.0)
+        gain = np.clip(gain, *gain_range)
         tpl.gain[:] = gain
         tpl.bias[:] = np.where(ok, my - gain * mx, 0.0)
