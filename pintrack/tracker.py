@@ -157,8 +157,9 @@ class TrackerOptions:
     def fast(cls) -> TrackerOptions:
         """Four Gauss-Newton iterations at full resolution instead of eight: faster, less accurate.
 
-        Tai Chi runs at about 56 frames per second end to end at 320x240 against 40 (27 against 22 at
-        640x480); on the 96 renderings of ``fine_iterations`` the median error is about a quarter higher.
+        Tai Chi runs at about 57 frames per second end to end at 320x240 against 46 (28 against 23.5 at
+        640x480); on the 96 renderings of ``fine_iterations`` the median error was about a quarter higher
+        (measured with the wider gain range of before).
         """
         return cls(fine_iterations=0)
 
