@@ -133,10 +133,9 @@ class TrackerOptions:
         """For real video: each frame starts from the pose that dense optical flow (DIS) predicts.
 
         On the real clips of ../shared/data/video (fast hands, plain clothes) this cuts the elbow and wrist
-        error by about a third. On 96 seeded synthetic renderings it was level with the default before the
-        default's narrower gain range (geometric mean of the median errors 2.70 against 2.63 px: better on
-        the CMU clips, worse on Tai Chi; the default now gives 2.42, and the preset was not re-run), at about
-        two thirds of its speed (BENCHMARKS.md).
+        error by about a third. On 96 seeded synthetic renderings it does worse than the default (geometric
+        mean of the median errors 2.70 against 2.42 px: better on 131_02 and 131_03, worse on Tai Chi, 131_01
+        and the Xsens body), at about two thirds of its speed (BENCHMARKS.md).
         Every spherical joint is re-parametrised at every step here: on those clips (with the model below
         at weight 1) that gave 0.315 / 0.245 / 0.204 shoulder widths against 0.277 / 0.351 / 0.261 with
         the default 60-degree rule.
