@@ -93,9 +93,10 @@ class TrackerOptions:
             restart (BENCHMARKS.md). Under ``flow_init`` the ``"flow"`` start is the frame's own start, so it
             is not solved again.
         restart_drop: the fall in confidence from the last frame that sets off the restarts. At 0, any fall
-            does: on 96 seeded 90-frame renderings the geometric mean of the median errors went 2.42 -> 2.32 px
-            against 0.01 (lower on 56, higher on 34), and on 96 more that played no part in the choice 2.53 ->
-            2.42 (lower on 57, higher on 29), for about a fifth more time (BENCHMARKS.md).
+            does: more accurate and much slower. On 96 seeded 90-frame renderings the geometric mean of the
+            median errors went 2.42 -> 2.32 px against 0.01 (lower on 56, higher on 34), and on 96 more that
+            played no part in the choice 2.53 -> 2.42 (lower on 57, higher on 29); Tai Chi ran at 26 instead
+            of 46 frames per second at 320x240 (BENCHMARKS.md).
         restart_chains: a restart also assembles a pose from the solutions' chains (limbs, spine), each
             from the solution whose pixels on that chain cost least, and keeps it if it costs less once
             solved again at full resolution (on the same 20 renderings, 3.88 -> 3.44 px; on 20 more, 5.05 ->
@@ -128,7 +129,7 @@ class TrackerOptions:
     lost_confidence: float = 0.7
     flow_init: bool = False
     restarts: tuple[str, ...] = ("velocity",)
-    restart_drop: float = 0.0
+    restart_drop: float = 0.01
     restart_chains: bool = True
 
     @classmethod
