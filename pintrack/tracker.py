@@ -101,6 +101,19 @@ class TrackerOptions:
             from the solution whose pixels on that chain cost least, and keeps it if it costs less once
             solved again at full resolution (on the same 20 renderings, 3.88 -> 3.44 px; on 20 more, 5.05 ->
             4.46 px; over 300 frames, mixed: see BENCHMARKS.md).
+        recall: each chain (limb) remembers its joint angles from the last frame where every seen part of it
+            agreed with the first-frame model (per-part confidence, see :class:`FrameResult`) at least
+            ``recall_confidence[1]``; on a frame where one of its parts falls below ``recall_confidence[0]``,
+            the frame is restarted once more from its solution with those angles put back (the restart's
+            chains then keep, limb by limb, whichever fits its pixels better). A limb usually slips off its
+            pixels over a few frames, so the angles from before are nearer the truth than the velocity
+            extrapolated from after. On 96 seeded 90-frame renderings the geometric mean of the median
+            errors went 2.42 -> 2.35 px (lower on 36, higher on 35) and the CMU clips' mean errors 6.30 /
+            5.43 / 5.34 -> 5.42 / 4.31 / 5.09 px; on 96 more that played no part in the choice, 2.53 ->
+            2.41 (lower on 42, higher on 32) and 6.68 / 5.25 / 5.66 -> 5.98 / 4.41 / 5.38. Solving again
+            under the same trigger from the solution itself (a control) gave 2.39 and 6.18 / 5.40 / 5.69 on
+            the first set: the remembered angles, not the extra solve, make most of it (BENCHMARKS.md).
+        recall_confidence: (lost below, kept from) for ``recall``, each in [-1, 1].
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -131,6 +144,8 @@ class TrackerOptions:
     restarts: tuple[str, ...] = ("velocity",)
     restart_drop: float = 0.01
     restart_chains: bool = True
+    recall: bool = True
+    recall_confidence: tuple[float, float] = (0.5, 0.8)
 
     @classmethod
     def flow(cls) -> TrackerOptions:
@@ -171,7 +186,7 @@ class TrackerOptions:
     def paper(cls) -> TrackerOptions:
         """The paper's method: one linear least-squares solve per frame, full resolution, no weights."""
         return cls(levels=1, iterations=1, fine_iterations=0, robust=False, keyframe_weight=0.0, photometric=False,
-                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=())
+                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=(), recall=False)
 
 
 @dataclass(frozen=True)
@@ -350,6 +365,10 @@ class Tracker:
         low, high = self.options.gain_range
         if not (np.isfinite(low) and np.isfinite(high) and 0 < low <= 1 <= high):
             raise InitError(f"gain_range {tuple(self.options.gain_range)} must hold 1: 0 < low <= 1 <= high")
+        lost_below, kept_from = self.options.recall_confidence
+        if not -1 <= lost_below <= kept_from <= 1:
+            raise InitError(f"recall_confidence {tuple(self.options.recall_confidence)} must be (lost below, kept "
+                            "from) with -1 <= lost below <= kept from <= 1")
         for name in self.options.restarts:
             if name not in RESTARTS:
                 raise NameNotFoundError("restart", name, RESTARTS)
@@ -375,6 +394,7 @@ class Tracker:
         self._dis: Any = None  # cv2.DISOpticalFlow, made on first use
         self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64]] | None = None  # see _evaluate
         self._rng = np.random.default_rng(0)
+        self._memory: list[NDArray[np.float64] | None] = [None] * len(body.chains)  # see _recall
         ends = []
         for k, p in enumerate(body.parts):
             long = int(np.argmax(p.semi_axes))
@@ -443,6 +463,10 @@ class Tracker:
             if starts:
                 pose, stats = self._restart(pyr, tpls, (pose, stats), starts)
                 confidence, parts = self._confidence()
+        recalled = self._recall(pose, parts) if opts.recall else None
+        if recalled is not None:
+            pose, stats = self._restart(pyr, tpls, (pose, stats), [recalled])
+            confidence, parts = self._confidence()
         self._prev_pose = self.pose
         self.pose = pose
         self._prev = pyr
@@ -497,6 +521,34 @@ class Tracker:
             return found[base]  # the last evaluation was of the winner
         self._evaluate(pyr[0], 0, found[base][0], tpls[0], sigmas, jacobian=False)
         return found[base]
+
+    def _recall(self, pose: Pose, parts: NDArray[np.float64]) -> Pose | None:
+        """Remember each chain's angles where it agrees with the first-frame model; recall them where it does not.
+
+        A chain's agreement is its worst seen part's (``parts``: (P,) per-part correlation, nan where unseen).
+        At or above ``recall_confidence[1]`` the chain's angles at ``pose`` are kept; below
+        ``recall_confidence[0]`` the last kept angles replace the chain's in the returned start. A limb
+        usually slips off its pixels over a few frames (the roll about its long axis first, which the step
+        prior does not resist), so the angles from before it slipped are nearer the truth than any
+        extrapolation from after. Returns None when no chain is recalled.
+        """
+        lost_below, kept_from = self.options.recall_confidence
+        q = pose.q.copy()
+        recalled = False
+        for c, chain in enumerate(self.body.chains):
+            seen = parts[list(chain.parts)]
+            seen = seen[np.isfinite(seen)]
+            if not len(seen):
+                continue
+            idx = list(chain.q_index)
+            worst = float(seen.min())
+            kept = self._memory[c]
+            if worst >= kept_from:
+                self._memory[c] = pose.q[idx].copy()
+            elif worst < lost_below and kept is not None:
+                q[idx] = kept
+                recalled = True
+        return Pose(q, pose.scale_px_per_m) if recalled else None
 
     def _confidence(self) -> tuple[float, NDArray[np.float64]]:
         """Agreement of the first-frame model as last sampled (1 and nan parts without a model)."""

@@ -129,6 +129,38 @@ def test_a_restart_takes_each_limb_from_the_solution_that_fits_it(body, monkeypa
     assert whole.px[-1] > 2.0 * err.px[-1]
 
 
+def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body):
+    """At frame 8 the tracker's left arm is thrown 45 degrees off (as a limb that slipped): its parts no
+    longer agree with the first-frame model, the angles it kept while they did are solved from again, and
+    the arm is back at once. Without the recall neither the plain solve nor the velocity restart (which
+    extrapolates from the wrong arm) finds it again."""
+    m = taichi_motion(body, 14)
+    clip = list(frames(body, m, RenderOptions()))
+    arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
+
+    def track(recall: bool) -> np.ndarray:
+        tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(recall=recall))
+        res = []
+        for k, frame in enumerate(clip):
+            if k == 8:
+                q = tracker.pose.q.copy()
+                q[list(arm.q_index)] += np.radians(45.0)
+                tracker.pose = Pose(body.clip(q), tracker.pose.scale_px_per_m)
+            res.append(tracker.step(frame))
+        q = np.array([r.q for r in res])
+        s = np.array([r.scale_px_per_m for r in res])
+        return frame_errors(body, m.q, m.scale, q, s, (320, 240)).px
+
+    recalled, lost = track(True), track(False)
+    assert recalled.max() < 1.0
+    assert lost[8:].min() > 5.0 * recalled[8:].max()
+
+
+def test_a_recall_confidence_out_of_order_is_refused(body):
+    with pytest.raises(InitError, match=r"recall_confidence \(0.9, 0.5\) must be"):
+        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(recall_confidence=(0.9, 0.5)))
+
+
 def test_an_unknown_restart_is_refused_with_the_valid_ones(body):
     with pytest.raises(NameNotFoundError, match=r"restart 'velocty' not in \[flow, velocity\]"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(restarts=("velocty",)))
