@@ -112,10 +112,14 @@ class TrackerOptions:
             5.43 / 5.34 -> 5.42 / 4.31 / 5.09 px; on 96 more that played no part in the choice, 2.53 ->
             2.41 (lower on 42, higher on 32) and 6.68 / 5.25 / 5.66 -> 5.98 / 4.41 / 5.38. Solving again
             under the same trigger from the solution itself (a control) gave 2.39 and 6.18 / 5.40 / 5.69 on
-            the first set: the remembered angles, not the extra solve, make most of it (BENCHMARKS.md).
-            On real video it does harm (see :meth:`flow`, which leaves it off): the default's elbow and
-            wrist error on book / sister / walk went 0.395 / 0.293 / 0.251 -> 0.473 / 0.324 / 0.270
-            shoulder widths.
+            the first set: the remembered angles, not the extra solve, make most of it. Off by default,
+            because over 300 frames it did worse where it counts most: on 24 seeded renderings the
+            geometric mean of the medians went 10.7 -> 9.8 px but the mean error 18.5 -> 20.7 and the
+            mean worst frame 50.1 -> 56.4 (Tai Chi's worst frame higher on 3 of 4), as angles kept long
+            ago are recalled into a body already off; it also costs up to a quarter of the speed on clips
+            that lose limbs, and on real video it does harm: the default's elbow and wrist error on book /
+            sister / walk went 0.395 / 0.293 / 0.251 -> 0.473 / 0.324 / 0.270 shoulder widths
+            (BENCHMARKS.md).
         recall_confidence: (lost below, kept from) for ``recall``, each in [-1, 1].
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
@@ -147,7 +151,7 @@ class TrackerOptions:
     restarts: tuple[str, ...] = ("velocity",)
     restart_drop: float = 0.01
     restart_chains: bool = True
-    recall: bool = True
+    recall: bool = False
     recall_confidence: tuple[float, float] = (0.5, 0.8)
 
     @classmethod
@@ -172,12 +176,11 @@ class TrackerOptions:
         It keeps four iterations at full resolution: with eight the clips went 0.257 / 0.201 / 0.163.
         It keeps the wider gain range of before, (0.5, 2): with the default's the clips went 0.274 / 0.206 /
         0.146 -> 0.298 / 0.241 / 0.142.
-        It leaves ``recall`` off: on those clips a part's agreement with the first frame falls whenever the
-        clothes fold or a hand turns, so the recall fired on most frames and pulled the limbs back to stale
-        angles (0.274 / 0.206 / 0.146 -> 0.286 / 0.412 / 0.369, at two thirds of the speed).
+        Leave ``recall`` off here: on those clips a part's agreement with the first frame falls whenever
+        the clothes fold or a hand turns, so the recall fired on most frames and pulled the limbs back to
+        stale angles (0.274 / 0.206 / 0.146 -> 0.286 / 0.412 / 0.369, at two thirds of the speed).
         """
-        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
-                   recall=False)
+        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0))
 
     @classmethod
     def fast(cls) -> TrackerOptions:
@@ -193,7 +196,7 @@ class TrackerOptions:
     def paper(cls) -> TrackerOptions:
         """The paper's method: one linear least-squares solve per frame, full resolution, no weights."""
         return cls(levels=1, iterations=1, fine_iterations=0, robust=False, keyframe_weight=0.0, photometric=False,
-                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=(), recall=False)
+                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=())
 
 
 @dataclass(frozen=True)
