@@ -115,8 +115,8 @@ class TrackerOptions:
             the first set: the remembered angles, not the extra solve, make most of it. Off by default,
             because over 300 frames it did worse where it counts most: on 24 seeded renderings the
             geometric mean of the medians went 10.7 -> 9.8 px but the mean error 18.5 -> 20.7 and the
-            mean worst frame 50.1 -> 56.4 (Tai Chi's worst frame higher on 3 of 4), likely as angles kept
-            long ago are recalled into a body already off (not yet tested); it also costs up to a quarter
+            mean worst frame 50.1 -> 56.4 (Tai Chi's worst frame higher on 3 of 4; skipping the recall on
+            frames flagged lost helped the lost clips, not Tai Chi); it also costs up to a quarter
             of the speed on clips that lose limbs, and on real video it does harm: the default's elbow and
             wrist error on book / sister / walk went 0.395 / 0.293 / 0.251 -> 0.473 / 0.324 / 0.270
             shoulder widths (BENCHMARKS.md).
