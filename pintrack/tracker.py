@@ -554,7 +554,7 @@ class Tracker:
             worst = float(seen.min())
             kept = self._memory[c]
             if worst >= kept_from:
-                self._memory[c] = pose.q[idx].copy()
+                self._memory[c] = pose.q[idx]  # a list index copies
             elif worst < lost_below and kept is not None:
                 q[idx] = kept
                 recalled = True

@@ -3,20 +3,24 @@ import pytest
 
 from pintrack.body import Body
 from pintrack.errors import InitError, NameNotFoundError, VideoError
-from pintrack.metrics import frame_errors
+from pintrack.metrics import FrameErrors, frame_errors
 from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
-from pintrack.tracker import Tracker, TrackerOptions, _joint_frames, _merged, _Template, _world_points
+from pintrack.tracker import FrameResult, Tracker, TrackerOptions, _joint_frames, _merged, _Template, _world_points
+
+
+def _scored(body: Body, motion: Motion, res: list[FrameResult], render: RenderOptions) -> FrameErrors:
+    q = np.array([r.q for r in res])
+    s = np.array([r.scale_px_per_m for r in res])
+    return frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
 
 
 def _track(body: Body, motion: Motion, render: RenderOptions, options: TrackerOptions | None = None):
     tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), options)
     res = list(tracker.track(frames(body, motion, render)))
-    q = np.array([r.q for r in res])
-    s = np.array([r.scale_px_per_m for r in res])
-    return res, frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
+    return res, _scored(body, motion, res, render)
 
 
 def test_one_frame_pair_recovers_a_known_small_motion(body):
@@ -135,7 +139,8 @@ def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body)
     the arm is back at once. Without the recall neither the plain solve nor the velocity restart (which
     extrapolates from the wrong arm) finds it again."""
     m = taichi_motion(body, 14)
-    clip = list(frames(body, m, RenderOptions()))
+    render = RenderOptions()
+    clip = list(frames(body, m, render))
     arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
 
     def track(recall: bool) -> np.ndarray:
@@ -147,9 +152,7 @@ def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body)
                 q[list(arm.q_index)] += np.radians(45.0)
                 tracker.pose = Pose(body.clip(q), tracker.pose.scale_px_per_m)
             res.append(tracker.step(frame))
-        q = np.array([r.q for r in res])
-        s = np.array([r.scale_px_per_m for r in res])
-        return frame_errors(body, m.q, m.scale, q, s, (320, 240)).px
+        return _scored(body, m, res, render).px
 
     recalled, lost = track(True), track(False)
     assert recalled.max() < 1.0
