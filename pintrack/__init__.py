@@ -6,7 +6,15 @@ frames; each yields a :class:`FrameResult` in the URDF's own joint angles.
 
 from pintrack.body import Body, JointGroup, Part, default_body_path
 from pintrack.camera import Camera
-from pintrack.errors import BodyError, InitError, NameNotFoundError, PintrackError, ResultError, VideoError
+from pintrack.errors import (
+    BodyError,
+    InitError,
+    NameNotFoundError,
+    OptionError,
+    PintrackError,
+    ResultError,
+    VideoError,
+)
 from pintrack.io import VideoReader, read_init, read_result, write_init, write_result
 from pintrack.pose import Pose
 from pintrack.tracker import FrameResult, Tracker, TrackerOptions
@@ -19,6 +27,7 @@ __all__ = [
     "InitError",
     "JointGroup",
     "NameNotFoundError",
+    "OptionError",
     "Part",
     "PintrackError",
     "Pose",

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,18 +64,21 @@ CONDITIONS = (
 )
 
 
-def make_tracker(method: str, body: Body, pose: Pose) -> Tracker | FlowFitTracker | StaticTracker:
+def make_tracker(method: str, body: Body, pose: Pose, settings: Mapping[str, Any] | None = None,
+                 ) -> Tracker | FlowFitTracker | StaticTracker:
     """A tracker for one benchmark method.
 
     pintrack as shipped; with four iterations at full resolution, not eight (``--method fast``); started from
     the DIS flow prediction (``--method flow``); the paper's single linear solve per frame; pintrack with
     Bregler and Malik's twist for the torso (rotation about the camera origin); DIS optical flow then a
-    fit; the pose held.
+    fit; the pose held. ``settings`` (:func:`pintrack.settings.parse_settings`) replace
+    :class:`TrackerOptions` fields of the methods that run pintrack's tracker (all but the last two).
     """
+    changed = dict(settings or {})
     if method in _PRESET_OF:
-        return Tracker(body, pose, PRESETS[_PRESET_OF[method]]())
+        return Tracker(body, pose, replace(PRESETS[_PRESET_OF[method]](), **changed))
     if method == "twist-torso":
-        return Tracker(body, pose, TrackerOptions(twist_torso=True))
+        return Tracker(body, pose, replace(TrackerOptions(twist_torso=True), **changed))
     if method == "two-stage-dis":
         return FlowFitTracker(body, pose)
     if method == "static":
@@ -96,6 +101,7 @@ class BenchRow:
         flagged_share: share of frames the method itself flagged lost.
         error_px: (T,) float64 the per-frame 2D error, for plots [px].
         peak_mb: peak traced memory of one run [MB] (nan when not measured).
+        seed: the rendering's seed (textures, background, noise).
     """
 
     sequence: str
@@ -113,6 +119,7 @@ class BenchRow:
     flagged_share: float = 0.0
     error_px: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
     peak_mb: float = float("nan")
+    seed: int = 0
 
 
 def sequences(
@@ -153,13 +160,14 @@ def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repe
 
 
 def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tuple[str, ...] | list[str],
-                repeats: int = 3, condition: str = "all", peak_memory: bool = False) -> list[BenchRow]:
+                repeats: int = 3, condition: str = "all", peak_memory: bool = False,
+                settings: Mapping[str, Any] | None = None) -> list[BenchRow]:
     """Track one rendered motion with each method, end to end: decoding the video file and tracking.
 
     The frames are rendered once into a lossless video file (rendering is not timed); each repeat of each
     method reads it back with :class:`VideoReader` and tracks it, as ``pintrack track`` does. With
     ``peak_memory``, one more untimed run per method is traced (tracemalloc, which sees numpy's buffers)
-    for its peak allocation.
+    for its peak allocation. ``settings`` go to :func:`make_tracker`.
     """
     import tempfile
 
@@ -176,24 +184,25 @@ def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tupl
             times: list[float] = []
             result: list = []
             for _ in range(repeats):
-                tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])))
+                tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])), settings)
                 t0 = time.perf_counter()
                 result = list(tracker.track(VideoReader(path)))
                 times.append(time.perf_counter() - t0)
             row = _score(body, motion, render, method, condition, result, times)
             if peak_memory:
-                row = replace(row, peak_mb=_traced_peak_mb(method, body, motion, path))
+                row = replace(row, peak_mb=_traced_peak_mb(method, body, motion, path, settings))
             rows.append(row)
     return rows
 
 
-def _traced_peak_mb(method: str, body: Body, motion: Motion, path: Path) -> float:
+def _traced_peak_mb(method: str, body: Body, motion: Motion, path: Path,
+                    settings: Mapping[str, Any] | None = None) -> float:
     """Peak traced allocation [MB] of one tracking run (the results kept as the CLI keeps them)."""
     import tracemalloc
 
     from pintrack.io import VideoReader
 
-    tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])))
+    tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])), settings)
     tracemalloc.start()
     try:
         kept = list(tracker.track(VideoReader(path)))
@@ -216,7 +225,7 @@ def _score(body: Body, motion: Motion, render: RenderOptions, method: str, condi
         worst_px=float(err.px.max()), median_mm=float(np.median(err.mm)), median_deg=float(np.median(err.deg)),
         drift_px_per_frame=slope, fps=len(motion) / float(np.median(times)), condition=condition,
         size=f"{render.width}x{render.height}", lost_share=float(np.mean(err.px > lost_px)),
-        flagged_share=float(np.mean([getattr(r, "lost", False) for r in result])), error_px=err.px,
+        flagged_share=float(np.mean([getattr(r, "lost", False) for r in result])), error_px=err.px, seed=render.seed,
     )
 
 
@@ -232,6 +241,33 @@ def table(rows: list[BenchRow]) -> str:
         for r in rows
     )
     return head + body
+
+
+def seed_table(rows: list[BenchRow]) -> str:
+    """Rows of several renderings summarised per sequence, condition, size and method, as a Markdown table.
+
+    A single rendering's figures owe much to its textures and noise (a limb lost or not), so a change is
+    judged on many. Per group: the geometric mean of the renderings' medians, the arithmetic means of their
+    mean and worst frames [px], and how many meet the core issue's bars (median <= 3 px, worst frame <= 10
+    px, scaled by width / 320, and median 3D <= 80 mm); an "every sequence" row per condition, size and
+    method pools them all.
+    """
+    groups: dict[tuple[str, str, str, str], list[BenchRow]] = {}
+    for r in rows:
+        name = r.sequence.removesuffix(f", seed {r.seed}")
+        for seq in (name, "every sequence"):
+            groups.setdefault((seq, r.condition, r.size, r.method), []).append(r)
+    head = ("| sequence | condition | size | method | renderings | median 2D, geometric mean [px] | mean 2D [px] "
+            "| worst 2D, mean [px] | meeting the bars |\n|---|---|---|---|---|---|---|---|---|\n")
+    lines = []
+    for (seq, cond, size, method), rs in sorted(groups.items(), key=lambda kv: (kv[0][0] == "every sequence", kv[0])):
+        unit = int(size.split("x")[0]) / 320
+        med = np.array([max(r.median_px, 1e-9) for r in rs])
+        meet = sum(r.median_px <= 3 * unit and r.worst_px <= 10 * unit and r.median_mm <= 80 for r in rs)
+        lines.append(f"| {seq} | {cond} | {size} | {method} | {len(rs)} | {float(np.exp(np.mean(np.log(med)))):.2f} "
+                     f"| {float(np.mean([r.error_px.mean() for r in rs])):.2f} "
+                     f"| {float(np.mean([r.worst_px for r in rs])):.2f} | {meet} |\n")
+    return head + "".join(lines)
 
 
 def plot_errors(rows: list[BenchRow], out_dir: Path) -> list[Path]:
@@ -342,7 +378,8 @@ class RealRow:
     fps: float
 
 
-def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: Path | None = None) -> RealRow:
+def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: Path | None = None,
+             settings: Mapping[str, Any] | None = None) -> RealRow:
     """Initialise from the clip's frame-0 keypoints, track it with ``method``, score elbows and wrists.
 
     Raises:
@@ -358,7 +395,7 @@ def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: P
     reader = VideoReader(video)
     size = (reader.width, reader.height)
     fit = fit_keypoints(body, kmap, track.frame(0), *size)
-    tracker = make_tracker(method, body, fit.pose)
+    tracker = make_tracker(method, body, fit.pose, settings)
     t0 = time.perf_counter()
     results = list(tracker.track(reader))
     elapsed = time.perf_counter() - t0

@@ -11,12 +11,14 @@ import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from pintrack.body import Body
 from pintrack.errors import NameNotFoundError, PintrackError
 from pintrack.io import VideoReader, check_writable, read_init, read_result, write_result
+from pintrack.pose import Pose
 from pintrack.tracker import PRESETS, FrameResult, Tracker, TrackerOptions
 
 EXIT_ERROR = 2
@@ -32,8 +34,10 @@ def _progress(total: int | None, desc: str, enabled: bool = True):  # noqa: ANN2
                 mininterval=interval)
 
 
-def _method(name: str) -> TrackerOptions:
-    return PRESETS[name]()
+def _method(name: str, settings: list[str] | None = None) -> TrackerOptions:
+    from pintrack.settings import parse_settings, with_settings
+
+    return with_settings(PRESETS[name](), parse_settings(settings or []))
 
 
 def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dict[str, np.ndarray]:
@@ -59,7 +63,7 @@ def cmd_track(args: argparse.Namespace) -> int:
     pose = read_init(args.init, body)
     check_writable(args.out)
     video = VideoReader(args.video)
-    tracker = Tracker(body, pose, _method(args.method))
+    tracker = Tracker(body, pose, _method(args.method, args.set))
     results: list[FrameResult] = []
     live = None
     if args.preview:
@@ -200,7 +204,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and print (or write) its Markdown table."""
-    from pintrack.bench import CONDITIONS, METHODS, retargetable, run_methods, sequences, table
+    from pintrack.bench import CONDITIONS, METHODS, retargetable, run_methods, seed_table, sequences, table
+    from pintrack.settings import parse_settings, with_settings
 
     if args.memory:
         import tempfile
@@ -217,8 +222,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for m in methods:
         if m not in METHODS:
             raise NameNotFoundError("method", m, METHODS)
+    settings = parse_settings(args.set or [])
+    body = Body.from_urdf(args.body)
+    if settings:  # a value out of range is refused before anything is rendered
+        Tracker(body, Pose(body.neutral(), 100.0), with_settings(TrackerOptions(), settings))
     if args.video:
-        return _bench_real(args, methods)
+        return _bench_real(args, methods, settings)
     by_name = {c.name: c for c in CONDITIONS}
     names = list(by_name) if args.conditions == "every" else args.conditions.split(",")
     for n in names:
@@ -235,7 +244,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
         seeds = [int(v) for v in args.seeds.split(",")]
     except ValueError:
         raise PintrackError(f"seeds {args.seeds!r} must be comma-separated integers, e.g. 0,1,2") from None
-    body = Body.from_urdf(args.body)
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
         print(f"pintrack: note: mocap folder {str(mocap)!r} not found; procedural motion only", file=sys.stderr)
@@ -252,7 +260,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 if seeds != [0]:  # and which rendering
                     motion = dataclasses.replace(motion, name=f"{motion.name}, seed {seed}")
                 render = dataclasses.replace(cond.render(w, h), seed=seed)
-                for row in run_methods(body, motion, render, methods, args.repeats, cond.name, args.peak_memory):
+                for row in run_methods(body, motion, render, methods, args.repeats, cond.name, args.peak_memory,
+                                       settings):
                     print(f"{row.sequence:>10} {row.condition:>16} {row.size:>7} {row.method:>18}: median "
                           f"{row.median_px:.2f} px, worst {row.worst_px:.2f} px, {row.median_mm:.1f} mm, "
                           f"lost {100 * row.lost_share:.0f} %, {row.fps:.1f} fps", file=sys.stderr, flush=True)
@@ -264,13 +273,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
         plot_errors(rows, Path(args.plots))
     text = table(rows)
+    if len(seeds) > 1:
+        text += "\n" + seed_table(rows)
     if args.out:
         Path(args.out).write_text(text)
     print(text)
     return 0
 
 
-def _bench_real(args: argparse.Namespace, methods: list[str]) -> int:
+def _bench_real(args: argparse.Namespace, methods: list[str], settings: dict[str, Any]) -> int:
     from pintrack.bench import real_table, run_real
     from pintrack.errors import VideoError
 
@@ -283,7 +294,7 @@ def _bench_real(args: argparse.Namespace, methods: list[str]) -> int:
     rows = []
     for video in videos:
         for method in methods:
-            row = run_real(body, video, keypoints, method)
+            row = run_real(body, video, keypoints, method, settings=settings)
             print(f"{row.clip:>10} {row.method:>18}: mean {row.mean_sw:.3f} SW, {100 * row.within_03:.1f} % within "
                   f"0.3 SW (held pose {row.static_mean_sw:.3f}), init {row.init_rms_px:.2f} px, {row.fps:.1f} fps",
                   file=sys.stderr)
@@ -380,6 +391,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "at full resolution (less accurate, about two fifths faster); flow: pintrack started from dense "
                    "optical flow's prediction (for real video: fast limbs, plain clothes); paper: one linear solve "
                    "per frame")
+    set_help = ("set a TrackerOptions field, e.g. --set recall=true --set gain_range=0.5,2 (repeatable; a "
+                "later one wins; on top of the method's options)")
+    t.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help=set_help)
     t.add_argument("--preview", action="store_true", help="show the pose live in the meshcat viewer")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.set_defaults(func=cmd_track)
@@ -435,6 +449,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--keypoints", default=None, help="with --video: the landmark JSON (default: "
                    "DIR/mediapipe_landmarks.json)")
     b.add_argument("--body", default=None, help=body_help)
+    b.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help=set_help + "; applies to the methods that run pintrack's tracker, not two-stage-dis or static")
     b.add_argument("--seeds", default="0", help="comma-separated render seeds (textures, background, noise): "
                    "each sequence is rendered and tracked once per seed, to see how much a figure owes to one "
                    "rendering")

@@ -39,6 +39,10 @@ class InitError(PintrackError):
     """An initial-pose file or pose that is missing, malformed or impossible."""
 
 
+class OptionError(PintrackError):
+    """A tracker option given as text (``--set NAME=VALUE``) whose value cannot be read as the option's type."""
+
+
 class VideoError(PintrackError):
     """A video that is missing, unreadable, empty, or whose frames change size."""
 

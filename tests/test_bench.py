@@ -46,3 +46,23 @@ def test_each_seed_renders_the_sequence_anew(tmp_path, capsys):
     assert rows[0].split(" | ")[5] != rows[1].split(" | ")[5]
     assert main(["bench", "--seeds", "0,x"]) == 2
     assert "seeds '0,x' must be comma-separated integers" in capsys.readouterr().err
+
+
+def test_tracker_options_set_from_the_command_line_and_a_seed_summary(tmp_path, capsys):
+    from pintrack.cli import main
+
+    out = tmp_path / "b.md"
+    args = ["bench", "--frames", "6", "--repeats", "1", "--methods", "pintrack", "--sizes", "160x120", "--seeds", "0,5"]
+    assert main([*args, "--out", str(out)]) == 0
+    plain = out.read_text()
+    assert main([*args, "--out", str(out), "--set", "fine_iterations=1", "--set", "iterations=1"]) == 0
+    fewer = out.read_text()
+    # one iteration per level leaves the solve short, so the rows change; the summary pools the seeds
+    rows = [[r for r in text.splitlines() if r.startswith("| taichi, seed 0")][0] for text in (plain, fewer)]
+    assert rows[0].split(" | ")[5] != rows[1].split(" | ")[5]
+    summary = [r for r in fewer.splitlines() if r.startswith("| taichi | all | 160x120 | pintrack | 2 |")]
+    every = [r for r in fewer.splitlines() if r.startswith("| every sequence | all | 160x120 | pintrack | 2 |")]
+    assert len(summary) == 1 and len(every) == 1
+    capsys.readouterr()
+    assert main([*args, "--set", "gain_range=2,3"]) == 2
+    assert "gain_range (2.0, 3.0) must hold 1" in capsys.readouterr().err

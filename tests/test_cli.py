@@ -39,6 +39,18 @@ def test_every_method_of_track_runs_from_the_command_line(sequence, tmp_path):
         assert res["q"].shape == truth["q"].shape and np.all(np.isfinite(res["q"]))
 
 
+def test_track_sets_tracker_options_on_top_of_its_method(sequence, tmp_path):
+    def track(*extra: str) -> np.ndarray:
+        out = tmp_path / "r.npz"
+        assert main(["track", str(sequence / "video.mkv"), "--init", str(sequence / "init.json"), "--out", str(out),
+                     "--quiet", *extra]) == 0
+        return read_result(out)["q"]
+
+    plain, short = track(), track("--set", "iterations=1", "--set", "fine_iterations=1")
+    assert np.array_equal(plain, track("--set", "fine_iterations=8"))  # the default's own value: the same run
+    assert not np.allclose(plain, short)
+
+
 def _run(*args):
     return subprocess.run([sys.executable, "-m", "pintrack", *args], capture_output=True, text=True, timeout=120)
 
@@ -53,6 +65,8 @@ def test_bad_input_is_one_line_and_non_zero(sequence, tmp_path):
          "does not exist"),
         (["track", str(sequence / "video.mkv"), "--init", good_init, "--out", "o.npz", "--body", "nope.urdf"],
          "not found"),
+        (["track", str(sequence / "video.mkv"), "--init", good_init, "--out", str(tmp_path / "o.npz"), "--set",
+          "recal=true"], "tracker option 'recal' not in"),
     ]
     for args, message in cases:
         proc = _run(*args)
