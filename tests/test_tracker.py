@@ -159,6 +159,13 @@ def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body)
     assert lost[8:].min() > 5.0 * recalled[8:].max()
 
 
+@pytest.mark.parametrize(("option", "value"), [("max_points", 0), ("margin", -1), ("min_facing", 1.5),
+                                               ("damping", -1e-3), ("reparam_from_deg", 95.0)])
+def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
+    with pytest.raises(InitError, match=f"tracker option {option}={value!r} must be within"):
+        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(**{option: value}))
+
+
 def test_a_recall_confidence_out_of_order_is_refused(body):
     with pytest.raises(InitError, match=r"recall_confidence \(0.9, 0.5\) must be"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(recall_confidence=(0.9, 0.5)))
