@@ -227,7 +227,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if settings:  # a value out of range is refused before anything is rendered
         Tracker(body, Pose(body.neutral(), 100.0), with_settings(TrackerOptions(), settings))
     if args.video:
-        return _bench_real(args, methods, settings)
+        return _bench_real(args, body, methods, settings)
     by_name = {c.name: c for c in CONDITIONS}
     names = list(by_name) if args.conditions == "every" else args.conditions.split(",")
     for n in names:
@@ -281,7 +281,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench_real(args: argparse.Namespace, methods: list[str], settings: dict[str, Any]) -> int:
+def _bench_real(args: argparse.Namespace, body: Body, methods: list[str], settings: dict[str, Any]) -> int:
     from pintrack.bench import real_table, run_real
     from pintrack.errors import VideoError
 
@@ -290,7 +290,6 @@ def _bench_real(args: argparse.Namespace, methods: list[str], settings: dict[str
     keypoints = Path(args.keypoints) if args.keypoints else folder / "mediapipe_landmarks.json"
     if not videos:
         raise VideoError(f"no .mkv or .mp4 videos in {str(folder)!r}")
-    body = Body.from_urdf(args.body)
     rows = []
     for video in videos:
         for method in methods:
