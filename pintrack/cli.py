@@ -35,9 +35,9 @@ def _progress(total: int | None, desc: str, enabled: bool = True):  # noqa: ANN2
 
 
 def _method(name: str, settings: list[str] | None = None) -> TrackerOptions:
-    from pintrack.settings import parse_settings, with_settings
+    from pintrack.settings import parse_settings
 
-    return with_settings(PRESETS[name](), parse_settings(settings or []))
+    return dataclasses.replace(PRESETS[name](), **parse_settings(settings or []))
 
 
 def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dict[str, np.ndarray]:
@@ -205,7 +205,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and print (or write) its Markdown table."""
     from pintrack.bench import CONDITIONS, METHODS, retargetable, run_methods, seed_table, sequences, table
-    from pintrack.settings import parse_settings, with_settings
+    from pintrack.settings import parse_settings
 
     if args.memory:
         import tempfile
@@ -225,7 +225,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     settings = parse_settings(args.set or [])
     body = Body.from_urdf(args.body)
     if settings:  # a value out of range is refused before anything is rendered
-        Tracker(body, Pose(body.neutral(), 100.0), with_settings(TrackerOptions(), settings))
+        Tracker(body, Pose(body.neutral(), 100.0), dataclasses.replace(TrackerOptions(), **settings))
     if args.video:
         return _bench_real(args, body, methods, settings)
     by_name = {c.name: c for c in CONDITIONS}

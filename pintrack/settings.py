@@ -65,7 +65,3 @@ def parse_settings(specs: Iterable[str]) -> dict[str, Any]:
         out[name] = _value(name, text, getattr(defaults, name))
     return out
 
-
-def with_settings(options: TrackerOptions, settings: dict[str, Any]) -> TrackerOptions:
-    """``options`` with the fields in ``settings`` (from :func:`parse_settings`) replaced."""
-    return dataclasses.replace(options, **settings)

@@ -1,7 +1,9 @@
+import dataclasses
+
 import pytest
 
 from pintrack.errors import NameNotFoundError, OptionError
-from pintrack.settings import parse_settings, with_settings
+from pintrack.settings import parse_settings
 from pintrack.tracker import TrackerOptions
 
 
@@ -12,7 +14,7 @@ def test_values_are_read_as_each_options_type_and_a_later_one_wins():
                    "damping": 0.01, "robust": False}
     assert type(got["fine_iterations"]) is int and type(got["gain_range"][1]) is float
     assert parse_settings(["restarts="]) == {"restarts": ()}
-    options = with_settings(TrackerOptions.flow(), got)
+    options = dataclasses.replace(TrackerOptions.flow(), **got)
     assert options.recall and options.flow_init and options.fine_iterations == 6  # on top of the preset
 
 
