@@ -46,6 +46,18 @@ class Part:
     semi_axes: NDArray[np.float64]
     side: str
 
+    def normals(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Outward unit normals of the ellipsoid's level surface through each point.
+
+        Args:
+            points: (N, 3) joint-frame points [m], on or near the surface.
+
+        Returns:
+            (N, 3) float64 joint-frame unit normals (the gradient of the ellipsoid's quadric, normalised).
+        """
+        n = ((points - self.centre) @ self.rotation / self.semi_axes**2) @ self.rotation.T
+        return np.asarray(n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12), dtype=np.float64)
+
 
 @dataclass(frozen=True)
 class JointGroup:

@@ -112,3 +112,22 @@ def test_continuous_joints_become_wide_revolutes(tmp_path):
             '</joint></robot>')
     body = Body.from_urdf(_write(tmp_path, urdf))
     assert body.nq == 8 and body.lower[0] < -6 and body.upper[0] > 6
+
+
+def test_part_normals_are_the_unit_gradients_of_each_ellipsoid(body):
+    """On each ellipsoid's surface the normal is unit, outward, and along the quadric's finite-difference gradient."""
+    rng = np.random.default_rng(7)
+    for part in body.parts:
+        u = rng.normal(size=(20, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        points = part.centre + (u * part.semi_axes) @ part.rotation.T
+
+        def quadric(x, part=part):
+            return np.sum(((x - part.centre) @ part.rotation / part.semi_axes) ** 2, axis=1)
+
+        h = 1e-6
+        grad = np.stack([(quadric(points + h * e) - quadric(points - h * e)) / (2 * h) for e in np.eye(3)], axis=1)
+        normals = part.normals(points)
+        assert np.allclose(np.linalg.norm(normals, axis=1), 1.0)
+        assert np.allclose(normals, grad / np.linalg.norm(grad, axis=1, keepdims=True), atol=1e-6)
+        assert np.all(np.sum(normals * (points - part.centre), axis=1) > 0)
