@@ -1,0 +1,77 @@
+import numpy as np
+import pytest
+
+from pintrack.lighting import MAX_LIGHT, light_step, relit, shading
+
+
+def _unit(rng: np.random.Generator, n: int) -> np.ndarray:
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def _about_vertical(deg: float) -> np.ndarray:
+    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _turned(seed: int, n: int, deg: float):
+    """Template brightness, normals then and now (turned about the camera's vertical y axis)."""
+    rng = np.random.default_rng(seed)
+    normal_then = _unit(rng, n)
+    value = rng.uniform(40, 200, n)
+    return value, normal_then, normal_then @ _about_vertical(deg).T
+
+
+def test_shading_is_the_ambient_on_the_dark_side_and_lambertian_on_the_lit():
+    light = np.array([0.0, 0.0, -1.5])
+    normals = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.6, 0.0, -0.8]])
+    assert np.allclose(shading(normals, light), [2.5, 1.0, 1.0, 1.0 + 1.2])
+
+
+def test_a_template_relit_for_its_own_normals_is_unchanged():
+    value, then, _ = _turned(1, 50, 0.0)
+    assert np.allclose(relit(value, then, then, np.array([0.4, -0.9, -1.1])), value)
+
+
+def test_light_steps_converge_to_the_light_that_relit_the_pixels():
+    """Robust Gauss-Newton from no light: slow while the residuals are large against their scale, then fast
+    (the analytic slope is right). The clamp at the dark side lets even the light's vertical component show
+    through a turn about the vertical."""
+    true = np.array([-0.59, -0.92, -1.26])
+    value, then, now = _turned(2, 3000, 25.0)
+    frame = relit(value, then, now, true)
+    ones, zeros = np.ones(len(value)), np.zeros(len(value))
+    light = np.zeros(3)
+    errors = []
+    for _ in range(14):
+        light = light_step(value, then, now, light, np.zeros(3), ones, zeros, frame, ones, 1e-6)
+        errors.append(float(np.linalg.norm(light - true)))
+    assert errors[-1] < 1e-6
+    assert errors[-3] < 1e-2 * errors[-6]  # the last steps converge much faster than linearly
+
+
+def test_pixels_that_do_not_belong_cannot_tilt_the_light():
+    true = np.array([-0.5, 0.0, -1.0])
+    value, then, now = _turned(3, 3000, 25.0)
+    frame = relit(value, then, now, true)
+    rng = np.random.default_rng(4)
+    lost = rng.random(len(value)) < 0.2  # a fifth of the pixels on the background
+    frame[lost] = rng.uniform(0, 255, lost.sum())
+    ones, zeros = np.ones(len(value)), np.zeros(len(value))
+    light = np.zeros(3)
+    for _ in range(8):
+        light = light_step(value, then, now, light, np.zeros(3), ones, zeros, frame, ones, 1e-6)
+    assert np.allclose(light[[0, 2]], true[[0, 2]], atol=0.05)
+
+
+def test_the_prior_holds_the_light_without_turning_normals_and_its_strength_is_bounded():
+    value, then, now = _turned(5, 500, 0.0)
+    ones, zeros = np.ones(len(value)), np.zeros(len(value))
+    last = np.array([0.3, -0.2, -0.8])
+    # normals that have not turned say nothing of the light: the step stays at the last frame's
+    same = light_step(value, then, now, last, last, ones, zeros, 1.1 * value, ones, 100.0)
+    assert np.allclose(same, last)
+    _, then, now = _turned(5, 500, 40.0)
+    far = light_step(value, then, now, np.array([0.0, 0.0, -2.9]), np.array([0.0, 0.0, -2.9]), ones, zeros,
+                     relit(value, then, now, np.array([0.0, 0.0, -40.0])), ones, 1e-9)
+    assert np.linalg.norm(far) == pytest.approx(MAX_LIGHT)
