@@ -26,6 +26,7 @@ from pintrack.constraints import MotionModel, motion_model, normal_equations, pi
 from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
+from pintrack.lighting import light_step, relit
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
 
@@ -59,6 +60,20 @@ class TrackerOptions:
             frame's (0 = off). It scales the cost only: the confidence and the photometric fit count the
             model's pixels in full whatever the weight.
         photometric: fit a brightness gain and offset per part and template (shading changes).
+        lighting: with ``photometric``, also fit one distant light shared by every part and relight each
+            template pixel for the way its normal has turned (:mod:`pintrack.lighting`): a part's gain and
+            offset cannot follow one side of it brightening as the other darkens, and the solve took that
+            change up by rolling the part about its long axis. On 96 seeded 90-frame renderings the
+            geometric mean of the median errors went 2.43 -> 1.83 px (lower on 72 of 96), the mean error
+            3.84 -> 3.06 and the mean worst frame 11.92 -> 9.86; on 96 more that played no part in it,
+            2.53 / 3.95 / 11.90 -> 2.04 / 3.52 / 11.17 (lower on 69); over 300 frames (24 renderings)
+            10.67 / 18.49 / 50.09 -> 9.79 / 18.18 / 49.49. Tai Chi's worst frames rose a little (mean
+            2.18 -> 2.77 px on the first set). Real video gained too (see :meth:`flow`; BENCHMARKS.md).
+        light_ridge: weight of the prior holding the light at the last frame's, per unit of pixel weight
+            [grey^2 per unit of light squared]; the light is seen only as far as the normals turn. On the
+            first 96 renderings of ``lighting``, 1000 gave 2.07 / 3.50 / 10.70 (a light slower to follow)
+            and 10 gave 1.76 / 3.28 / 10.66 (lower medians, higher means and worst frames) against 1.83 /
+            3.06 / 9.86 at 100.
         gain_range: (low, high) the fitted gain is kept within (low <= 1 <= high). A part that has slid off
             its texture correlates poorly with its template, and a free gain fades the template's contrast
             to match: the part's cost then falls without the part coming back. With (0.5, 2), the range
@@ -135,6 +150,8 @@ class TrackerOptions:
     reparam_from_deg: float = 60.0
     keyframe_weight: float = 1.0
     photometric: bool = True
+    lighting: bool = True
+    light_ridge: float = 100.0
     gain_range: tuple[float, float] = (0.7, 1 / 0.7)
     template_gradient: bool = False
     max_points: int = 5000
@@ -175,7 +192,9 @@ class TrackerOptions:
 
         It keeps four iterations at full resolution: with eight the clips went 0.257 / 0.201 / 0.163.
         It keeps the wider gain range of before, (0.5, 2): with the default's the clips went 0.274 / 0.206 /
-        0.146 -> 0.298 / 0.241 / 0.142.
+        0.146 -> 0.298 / 0.241 / 0.142. Those figures are from before the light was fitted (``lighting``);
+        with it the clips go 0.230 / 0.221 / 0.137, and 74.5 / 84.3 / 96.3 % of the points are within 0.3
+        shoulder widths against 59.3 / 81.7 / 94.0.
         Leave ``recall`` off here: on those clips a part's agreement with the first frame falls whenever
         the clothes fold or a hand turns, so the recall fired on most frames and pulled the limbs back to
         stale angles (0.274 / 0.206 / 0.146 -> 0.286 / 0.412 / 0.369, at two thirds of the speed).
@@ -236,9 +255,10 @@ _Stats = tuple[float, float, int]  # RMS residual [grey], inlier share, number o
 _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "coarsest_width": (1, np.inf), "reparam_from_deg": (0.0, 90.0), "keyframe_weight": (0.0, np.inf),
     "max_points": (1, np.inf), "damping": (0.0, np.inf), "min_facing": (-1.0, 1.0), "tolerance_px": (0.0, np.inf),
-    "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf),
+    "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
 }
+_LIGHT_STEPS = 2  # Gauss-Newton steps of the light per evaluation (the gain and offset refitted between)
 RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 # the option sets `pintrack track --method` names, for the command line and the benchmark alike
 PRESETS = {"pintrack": TrackerOptions, "fast": TrackerOptions.fast, "flow": TrackerOptions.flow,
@@ -258,7 +278,7 @@ class _Evaluation(NamedTuple):
 
 @dataclass
 class _Template:
-    """Template pixels at one level: part, joint-frame point, brightness, gradient, per-pixel weight.
+    """Template pixels at one level: part, joint-frame point, brightness, gradient, weight, surface normal.
 
     A level's templates (the previous frame and the first-frame model) are aligned as one, merged by
     :func:`_merged`: ``source`` tells them apart, and the photometric ``gain`` and ``bias`` (made by the
@@ -270,6 +290,10 @@ class _Template:
     value: NDArray[np.float64]
     grad: NDArray[np.float64]
     weight: NDArray[np.float64]
+    # (N, 3) unit surface normals in the joint frame, and in the camera frame when the template was taken
+    # (empty or zero: never relit, see pintrack.lighting)
+    normal: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    normal_cam: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     gain: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     bias: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     source: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
@@ -297,6 +321,11 @@ class _Template:
         return starts, g[starts]
 
 
+def _or_zeros(normals: NDArray[np.float64], n: int) -> NDArray[np.float64]:
+    """(n, 3) the normals given, or zeros (a template without them is never relit: its shading ratio is 1)."""
+    return normals if len(normals) == n else np.zeros((n, 3))
+
+
 def _merged(tpls: list[_Template], n_parts: int) -> _Template:
     """One template of several, its pixels grouped by part (each part's pixels in source order).
 
@@ -312,6 +341,8 @@ def _merged(tpls: list[_Template], n_parts: int) -> _Template:
         part=part[order], local=np.concatenate([t.local for t in tpls])[order],
         value=np.concatenate([t.value for t in tpls])[order], grad=np.concatenate([t.grad for t in tpls])[order],
         weight=np.concatenate([t.weight for t in tpls])[order], gain=np.ones(n), bias=np.zeros(n),
+        normal=np.concatenate([_or_zeros(t.normal, len(t.part)) for t in tpls])[order],
+        normal_cam=np.concatenate([_or_zeros(t.normal_cam, len(t.part)) for t in tpls])[order],
         source=source[order], group=source[order] * n_parts + part[order],
     )
 
@@ -341,6 +372,17 @@ def _world_points(frames: _Frames, tpl: _Template) -> NDArray[np.float64]:
                 np.matmul(local[a:b], frames[k], out=out[a:b])
         return out
     return np.asarray(np.einsum("nj,nji->ni", local, frames[part]))
+
+
+def _world_normals(frames: _Frames, part: NDArray[np.intp], normal: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(N, 3) camera-frame unit normals of joint-frame unit normals ``normal`` (N, 3), grouped by ``part`` (N,)."""
+    out = np.empty((len(part), 3))
+    bounds = np.searchsorted(part, np.arange(len(frames) + 1))
+    for k in range(len(frames)):
+        a, b = int(bounds[k]), int(bounds[k + 1])
+        if b > a:
+            np.matmul(normal[a:b], frames[k, :3], out=out[a:b])
+    return out
 
 
 def _part_moments(part: NDArray[np.intp], n: int, w: NDArray[np.float64], x: NDArray[np.float64],
@@ -413,9 +455,13 @@ class Tracker:
         self._index = -1
         self._prev_grey: NDArray[np.uint8] | None = None
         self._dis: Any = None  # cv2.DISOpticalFlow, made on first use
-        self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64]] | None = None  # see _evaluate
+        # the first-frame model's last samples: template, frame brightness, weights, relit brightness
+        self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
         self._rng = np.random.default_rng(0)
         self._memory: list[NDArray[np.float64] | None] = [None] * len(body.chains)  # see _recall
+        # (3,) the camera-frame light (pintrack.lighting): as the last frame ended, and as last fitted
+        self._light = np.zeros(3)
+        self._light_fit = np.zeros(3)
         ends = []
         for k, p in enumerate(body.parts):
             long = int(np.argmax(p.semi_axes))
@@ -490,6 +536,7 @@ class Tracker:
             confidence, parts = self._confidence()
         self._prev_pose = self.pose
         self.pose = pose
+        self._light = self._light_fit.copy()
         self._prev = pyr
         self._last_confidence = confidence
         residual, inliers, n_pixels = stats
@@ -575,9 +622,9 @@ class Tracker:
         """Agreement of the first-frame model as last sampled (1 and nan parts without a model)."""
         if self._key_sample is None:
             return 1.0, np.full(len(self.body.parts), np.nan)
-        tpl, val, w = self._key_sample
+        tpl, val, w, value = self._key_sample
         key = tpl.source == 1
-        return self._agreement(tpl.part[key], len(self.body.parts), tpl.value[key], val[key], w[key])
+        return self._agreement(tpl.part[key], len(self.body.parts), value[key], val[key], w[key])
 
     def _extrapolated(self, before: Pose, last: Pose) -> Pose:
         """The last pose moved on by the motion from the one before it (constant velocity, clipped to limits)."""
@@ -644,13 +691,16 @@ class Tracker:
         part = ras.part_id[rows, cols].astype(np.intp)
         pts = ras.points[rows, cols]
         local = np.empty_like(pts)
+        normal = np.empty_like(pts)
         for k in np.unique(part):
             sel = part == k
             m = self._data.oMi[body.parts[k].joint_id]
             local[sel] = (pts[sel] - m.translation) @ m.rotation
+            normal[sel] = body.parts[k].normals(local[sel])
+        normal_cam = _world_normals(_joint_frames(body, self._data), part, normal)
         samp = img.at_pixels(rows, cols).astype(np.float64)
         w = np.clip(-ras.normal_z[rows, cols], 0, 1).astype(np.float64)
-        return _Template(part, local, samp[:, 0], samp[:, 1:], w)
+        return _Template(part, local, samp[:, 0], samp[:, 1:], w, normal, normal_cam)
 
     def _visible(self, key: _Template, level: int, pose: Pose, ras: Raster) -> _Template:
         """The keyframe pixels not hidden at the current pose (z-buffer test against the raster at ``pose``)."""
@@ -729,12 +779,16 @@ class Tracker:
         val = samp[:, 0].astype(np.float64)
         w = tpl.weight * inside
         group = tpl.group
+        value = tpl.value
         if opts.photometric:
-            self._fit_photometric(tpl, val, w, opts.gain_range)
-        res = val - (tpl.gain[group] * tpl.value + tpl.bias[group])
+            if opts.lighting:
+                value = self._fit_light(tpl, _world_normals(frames, tpl.part, tpl.normal), val, w)
+            else:
+                self._fit_photometric(tpl, value, val, w, opts.gain_range)
+        res = val - (tpl.gain[group] * value + tpl.bias[group])
         n_sources = tpl.n_sources
         if n_sources > 1:  # source 1 is the first-frame appearance model, scored by its pixels' own weights
-            self._key_sample = (tpl, val, w)
+            self._key_sample = (tpl, val, w, value)
             if opts.keyframe_weight != 1.0:
                 w = w * np.where(tpl.source == 1, opts.keyframe_weight, 1.0)
         if not sigmas:
@@ -795,12 +849,33 @@ class Tracker:
         ncc = cxy / np.sqrt(np.maximum(vx * vy, 1e-9))
         return float(np.sum((sw * ncc)[ok]) / np.sum(sw[ok])), np.where(ok, ncc, np.nan)
 
+    def _fit_light(self, tpl: _Template, normal_now: NDArray[np.float64], val: NDArray[np.float64],
+                   w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Fit the light shared by every part (see :mod:`pintrack.lighting`) with the gain and offset of each.
+
+        Alternates the per-part gain and offset with Gauss-Newton steps of the light, starting from the last
+        frame's light each time (which a prior holds it to), so that costs compare between the steps of a
+        level. Leaves the light in ``self._light_fit`` and the gains and offsets in ``tpl``.
+
+        Returns:
+            (N,) float64 the template's brightness relit for the normals ``normal_now`` [grey].
+        """
+        opts = self.options
+        light = self._light
+        for _ in range(_LIGHT_STEPS):
+            self._fit_photometric(tpl, relit(tpl.value, tpl.normal_cam, normal_now, light), val, w, opts.gain_range)
+            light = light_step(tpl.value, tpl.normal_cam, normal_now, light, self._light, tpl.gain[tpl.group],
+                               tpl.bias[tpl.group], val, w, opts.light_ridge)
+        value = relit(tpl.value, tpl.normal_cam, normal_now, light)
+        self._fit_photometric(tpl, value, val, w, opts.gain_range)
+        self._light_fit = light
+        return value
+
     @staticmethod
-    def _fit_photometric(tpl: _Template, val: NDArray[np.float64], w: NDArray[np.float64],
+    def _fit_photometric(tpl: _Template, x: NDArray[np.float64], val: NDArray[np.float64], w: NDArray[np.float64],
                          gain_range: tuple[float, float]) -> None:
         """Per source and part brightness gain and offset (weighted least squares of frame on template), kept sane."""
         starts, groups = tpl.runs
-        x = tpl.value
         wx = w * x
         sums = np.zeros((len(tpl.gain), 5))
         sums[groups] = np.add.reduceat(np.stack([w, wx, w * val, wx * x, wx * val]), starts, axis=1).T

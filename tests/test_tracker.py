@@ -1,8 +1,10 @@
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from pintrack.body import Body
 from pintrack.errors import InitError, NameNotFoundError, VideoError
+from pintrack.image import pyramid
 from pintrack.metrics import FrameErrors, frame_errors
 from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
@@ -243,9 +245,68 @@ def test_the_brightness_fit_recovers_shading_and_cannot_fade_a_mismatch():
                              weight=np.ones(n))], 2)
     frame = np.where(part == 0, 0.8 * value + 10.0, rng.uniform(40, 200, n))  # part 1: unrelated pixels
     low, high = TrackerOptions().gain_range
-    Tracker._fit_photometric(tpl, frame, np.ones(n), (low, high))
+    Tracker._fit_photometric(tpl, value, frame, np.ones(n), (low, high))
     assert tpl.gain[0] == pytest.approx(0.8, abs=2e-3) and tpl.bias[0] == pytest.approx(10.0, abs=0.5)
     assert tpl.gain[1] == pytest.approx(low)  # the unconstrained fit is near 0 (no correlation)
     residual = frame[part == 1] - (tpl.gain[1] * value[part == 1] + tpl.bias[1])
     faded = frame[part == 1] - np.mean(frame[part == 1])  # what a free gain of 0 would leave
     assert np.std(residual) > 1.15 * np.std(faded)  # with a floor of 0.5 it would be 1.12
+
+
+def _turning(body: Body, n: int, deg_per_frame: float) -> Motion:
+    """Tai Chi's first pose held while the whole body turns about its vertical axis at a constant rate."""
+    m = taichi_motion(body, 1)
+    q = np.repeat(m.q[:1], n, axis=0)
+    for k in range(n):
+        turn = pin.Quaternion(pin.AngleAxis(np.radians(deg_per_frame * k), np.array([0.0, 0.0, 1.0])))
+        root = pin.Quaternion(q[k, 6], q[k, 3], q[k, 4], q[k, 5]) * turn
+        q[k, 3:7] = root.coeffs()
+    return Motion(q=q, scale=np.repeat(m.scale[:1], n), fps=30, name="turning")
+
+
+def test_template_normals_are_the_rasters_at_their_pixels(body):
+    m = taichi_motion(body, 3)
+    first = next(iter(frames(body, m, RenderOptions())))
+    pose = Pose(m.q[2], float(m.scale[2]))
+    tracker = Tracker(body, pose)
+    tracker.step(first)
+    ras = tracker._raster(0, pose)
+    tpl = tracker._template(pyramid(np.asarray(first), 1)[0], 0, pose, ras)
+    uv = tracker._camera(0, pose).project(_world_points(_joint_frames(body, tracker._data), tpl))
+    cols, rows = np.floor(uv[:, 0]).astype(int), np.floor(uv[:, 1]).astype(int)
+    assert len(tpl.part) > 1000 and np.array_equal(ras.part_id[rows, cols], tpl.part)
+    assert np.allclose(tpl.normal_cam[:, 2], ras.normal_z[rows, cols], atol=1e-5)
+    assert np.allclose(np.linalg.norm(tpl.normal_cam, axis=1), 1.0)
+
+
+def test_the_fitted_light_relights_the_first_frame_model_after_a_turn(body):
+    """At the true pose 40 degrees into a turn, the first-frame model relit by the light the tracker fits
+    matches the frame far better than its gain and offset per part alone can make it."""
+    m = _turning(body, 21, 2.0)
+    video = list(frames(body, m, RenderOptions(noise_sigma=0, jpeg_quality=0)))
+    pose = Pose(m.q[20], float(m.scale[20]))
+    rms = {}
+    for lighting in (False, True):
+        tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(lighting=lighting))
+        tracker.step(video[0])
+        assert tracker._keys is not None
+        level = pyramid(np.asarray(video[20]), 1)[0]
+        key = _merged([tracker._visible(tracker._keys[0], 0, pose, tracker._raster(0, pose))], len(body.parts))
+        for _ in range(24):  # the light's prior holds it at the last value: let it settle as over frames
+            ev = tracker._evaluate(level, 0, pose, key, [], jacobian=False)
+            tracker._light = tracker._light_fit
+        rms[lighting] = ev.stats[0]
+    assert rms[True] < 0.65 * rms[False]
+
+
+def test_a_whole_body_turn_is_tracked_closer_with_the_light_fitted(body):
+    """Turning from the light, each part brightens on one side as it darkens on the other; without the light
+    the solve takes that up as a roll of the limbs (measured: 1.23 / 1.50 px median without, 1.02 / 0.99
+    with, on these two renderings)."""
+    m = _turning(body, 30, 2.0)
+    medians = {False: 0.0, True: 0.0}
+    for seed in (0, 1):
+        for lighting in medians:
+            _, err = _track(body, m, RenderOptions(seed=seed), TrackerOptions(lighting=lighting))
+            medians[lighting] += float(np.median(err.px))
+    assert medians[True] < 0.85 * medians[False]
