@@ -258,7 +258,7 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
 }
-_LIGHT_STEPS = 2  # Gauss-Newton steps of the light per evaluation (the gain and offset refitted between)
+_LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 # the option sets `pintrack track --method` names, for the command line and the benchmark alike
 PRESETS = {"pintrack": TrackerOptions, "fast": TrackerOptions.fast, "flow": TrackerOptions.flow,
@@ -459,9 +459,7 @@ class Tracker:
         self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
         self._rng = np.random.default_rng(0)
         self._memory: list[NDArray[np.float64] | None] = [None] * len(body.chains)  # see _recall
-        # (3,) the camera-frame light (pintrack.lighting): as the last frame ended, and as last fitted
-        self._light = np.zeros(3)
-        self._light_fit = np.zeros(3)
+        self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
         ends = []
         for k, p in enumerate(body.parts):
             long = int(np.argmax(p.semi_axes))
@@ -534,9 +532,10 @@ class Tracker:
         if recalled is not None:
             pose, stats = self._restart(pyr, tpls, (pose, stats), [recalled])
             confidence, parts = self._confidence()
+        if opts.lighting and opts.photometric:
+            self._light = self._fit_light(pyr[0], tpls[0], pose)
         self._prev_pose = self.pose
         self.pose = pose
-        self._light = self._light_fit.copy()
         self._prev = pyr
         self._last_confidence = confidence
         residual, inliers, n_pixels = stats
@@ -782,9 +781,8 @@ class Tracker:
         value = tpl.value
         if opts.photometric:
             if opts.lighting:
-                value = self._fit_light(tpl, _world_normals(frames, tpl.part, tpl.normal), val, w)
-            else:
-                self._fit_photometric(tpl, value, val, w, opts.gain_range)
+                value = relit(value, tpl.normal_cam, _world_normals(frames, tpl.part, tpl.normal), self._light)
+            self._fit_photometric(tpl, value, val, w, opts.gain_range)
         res = val - (tpl.gain[group] * value + tpl.bias[group])
         n_sources = tpl.n_sources
         if n_sources > 1:  # source 1 is the first-frame appearance model, scored by its pixels' own weights
@@ -849,27 +847,32 @@ class Tracker:
         ncc = cxy / np.sqrt(np.maximum(vx * vy, 1e-9))
         return float(np.sum((sw * ncc)[ok]) / np.sum(sw[ok])), np.where(ok, ncc, np.nan)
 
-    def _fit_light(self, tpl: _Template, normal_now: NDArray[np.float64], val: NDArray[np.float64],
-                   w: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Fit the light shared by every part (see :mod:`pintrack.lighting`) with the gain and offset of each.
+    def _fit_light(self, img: Level, tpl: _Template, pose: Pose) -> NDArray[np.float64]:
+        """The light shared by every part (see :mod:`pintrack.lighting`), fitted at a frame's solution.
 
-        Alternates the per-part gain and offset with Gauss-Newton steps of the light, starting from the last
-        frame's light each time (which a prior holds it to), so that costs compare between the steps of a
-        level. Leaves the light in ``self._light_fit`` and the gains and offsets in ``tpl``.
+        Gauss-Newton steps from the last frame's light (which a prior holds it to), each after the per-part
+        gain and offset are refitted for the light so far, on the full-resolution templates at ``pose``.
+        Fitted once a frame, at its end, the light the solve relights with is the last frame's: the light
+        changes slowly, a fit at every evaluation of the solve made the tracker half as fast, and within a
+        frame the costs of the steps then compare under one light. Leaves ``self._data`` at ``pose``.
 
         Returns:
-            (N,) float64 the template's brightness relit for the normals ``normal_now`` [grey].
+            (3,) float64 the camera-frame light.
         """
-        opts = self.options
+        body, opts = self.body, self.options
+        body.part_poses(pose.q, self._data)
+        frames = _joint_frames(body, self._data)
+        pts = _world_points(frames, tpl)
+        samp, inside = img.sample(self._camera(0, pose).project(pts))
+        val = samp[:, 0].astype(np.float64)
+        w = tpl.weight * inside
+        normal_now = _world_normals(frames, tpl.part, tpl.normal)
         light = self._light
         for _ in range(_LIGHT_STEPS):
             self._fit_photometric(tpl, relit(tpl.value, tpl.normal_cam, normal_now, light), val, w, opts.gain_range)
             light = light_step(tpl.value, tpl.normal_cam, normal_now, light, self._light, tpl.gain[tpl.group],
                                tpl.bias[tpl.group], val, w, opts.light_ridge)
-        value = relit(tpl.value, tpl.normal_cam, normal_now, light)
-        self._fit_photometric(tpl, value, val, w, opts.gain_range)
-        self._light_fit = light
-        return value
+        return light
 
     @staticmethod
     def _fit_photometric(tpl: _Template, x: NDArray[np.float64], val: NDArray[np.float64], w: NDArray[np.float64],
