@@ -63,17 +63,21 @@ class TrackerOptions:
         lighting: with ``photometric``, also fit one distant light shared by every part and relight each
             template pixel for the way its normal has turned (:mod:`pintrack.lighting`): a part's gain and
             offset cannot follow one side of it brightening as the other darkens, and the solve took that
-            change up by rolling the part about its long axis. On 96 seeded 90-frame renderings the
-            geometric mean of the median errors went 2.43 -> 1.83 px (lower on 72 of 96), the mean error
-            3.84 -> 3.06 and the mean worst frame 11.92 -> 9.86; on 96 more that played no part in it,
-            2.53 / 3.95 / 11.90 -> 2.04 / 3.52 / 11.17 (lower on 69); over 300 frames (24 renderings)
-            10.67 / 18.49 / 50.09 -> 9.79 / 18.18 / 49.49. Tai Chi's worst frames rose a little (mean
-            2.18 -> 2.77 px on the first set). Real video gained too (see :meth:`flow`; BENCHMARKS.md).
+            change up by rolling the part about its long axis. The light is fitted once a frame, at its
+            solution, so each solve relights with the last frame's. On 96 seeded 90-frame renderings the
+            geometric mean of the median errors went 2.43 -> 1.89 px (lower on 75 of 96), the mean error
+            3.84 -> 3.33 and the mean worst frame 11.92 -> 10.44; on 96 more that played no part in it,
+            2.53 / 3.95 / 11.90 -> 2.02 / 3.48 / 10.68 (lower on 73); over 300 frames (24 renderings)
+            10.67 / 18.49 / 50.09 -> 8.94 / 14.43 / 40.01 (lower on 15, higher on 9). Tai Chi's worst
+            frames rose on the first set (mean 2.18 -> 3.12 px), not on the second (2.41 -> 2.34).
+            Fitting the light at every evaluation of the solve did a little better on the first set (1.83 /
+            3.06 / 9.86) and no better on the second (2.04 / 3.52 / 11.17), at half the speed
+            (BENCHMARKS.md).
         light_ridge: weight of the prior holding the light at the last frame's, per unit of pixel weight
-            [grey^2 per unit of light squared]; the light is seen only as far as the normals turn. On the
-            first 96 renderings of ``lighting``, 1000 gave 2.07 / 3.50 / 10.70 (a light slower to follow)
-            and 10 gave 1.76 / 3.28 / 10.66 (lower medians, higher means and worst frames) against 1.83 /
-            3.06 / 9.86 at 100.
+            [grey^2 per unit of light squared]; the light is seen only as far as the normals turn. With the
+            light fitted at every evaluation, on the first 96 renderings, 1000 gave 2.07 / 3.50 / 10.70 (a
+            light slower to follow) and 10 gave 1.76 / 3.28 / 10.66 (lower medians, higher means and worst
+            frames) against 1.83 / 3.06 / 9.86 at 100.
         gain_range: (low, high) the fitted gain is kept within (low <= 1 <= high). A part that has slid off
             its texture correlates poorly with its template, and a free gain fades the template's contrast
             to match: the part's cost then falls without the part coming back. With (0.5, 2), the range
@@ -193,7 +197,7 @@ class TrackerOptions:
         It keeps four iterations at full resolution: with eight the clips went 0.257 / 0.201 / 0.163.
         It keeps the wider gain range of before, (0.5, 2): with the default's the clips went 0.274 / 0.206 /
         0.146 -> 0.298 / 0.241 / 0.142. Those figures are from before the light was fitted (``lighting``);
-        with it the clips go 0.230 / 0.221 / 0.137, and 74.5 / 84.3 / 96.3 % of the points are within 0.3
+        with it the clips go 0.281 / 0.153 / 0.143, and 59.0 / 84.6 / 97.4 % of the points are within 0.3
         shoulder widths against 59.3 / 81.7 / 94.0.
         Leave ``recall`` off here: on those clips a part's agreement with the first frame falls whenever
         the clothes fold or a hand turns, so the recall fired on most frames and pulled the limbs back to

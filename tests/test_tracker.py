@@ -300,7 +300,7 @@ def test_the_fitted_light_relights_the_first_frame_model_after_a_turn(body):
 
 def test_a_whole_body_turn_is_tracked_closer_with_the_light_fitted(body):
     """Turning from the light, each part brightens on one side as it darkens on the other; without the light
-    the solve takes that up as a roll of the limbs (measured: 1.23 / 1.50 px median without, 1.02 / 0.99
+    the solve takes that up as a roll of the limbs (measured: 1.23 / 1.50 px median without, 1.04 / 1.03
     with, on these two renderings)."""
     m = _turning(body, 30, 2.0)
     medians = {False: 0.0, True: 0.0}
