@@ -361,32 +361,33 @@ def _joint_frames(body: Body, data: pin.Data) -> _Frames:
     return body.part_frames(data)[:, :3, :].transpose(0, 2, 1)
 
 
+def _by_part(part: NDArray[np.intp], rows: NDArray[np.float64], factors: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(N, 3) each row (N, K) times its part's right factor (P, K, 3); ``part`` (N,) grouped (sorted).
+
+    One product per part costs a fifth of a gather of every pixel's factor (numpy's element-wise loops over
+    rows of 2 or 3 are slow).
+    """
+    out = np.empty((len(part), factors.shape[2]))
+    bounds = np.searchsorted(part, np.arange(len(factors) + 1))
+    for k in range(len(factors)):
+        a, b = int(bounds[k]), int(bounds[k + 1])
+        if b > a:
+            np.matmul(rows[a:b], factors[k], out=out[a:b])
+    return out
+
+
 def _world_points(frames: _Frames, tpl: _Template) -> NDArray[np.float64]:
     """(N, 3) camera-frame points [m] of a template's joint-frame points."""
     part, local = tpl.part, tpl.local_h
     if len(part) > 64 and bool(np.all(part[1:] >= part[:-1])):
-        # grouped by part (as templates are): one product per part costs a fifth of a gather of every
-        # pixel's frame, and the homogeneous point adds the origin in the same product (numpy's
-        # element-wise loops over rows of 2 or 3 are slow)
-        out = np.empty((len(part), 3))
-        bounds = np.searchsorted(part, np.arange(len(frames) + 1))
-        for k in range(len(frames)):
-            a, b = int(bounds[k]), int(bounds[k + 1])
-            if b > a:
-                np.matmul(local[a:b], frames[k], out=out[a:b])
-        return out
+        # grouped by part (as templates are); the homogeneous point adds the origin in the same product
+        return _by_part(part, local, frames)
     return np.asarray(np.einsum("nj,nji->ni", local, frames[part]))
 
 
 def _world_normals(frames: _Frames, part: NDArray[np.intp], normal: NDArray[np.float64]) -> NDArray[np.float64]:
     """(N, 3) camera-frame unit normals of joint-frame unit normals ``normal`` (N, 3), grouped by ``part`` (N,)."""
-    out = np.empty((len(part), 3))
-    bounds = np.searchsorted(part, np.arange(len(frames) + 1))
-    for k in range(len(frames)):
-        a, b = int(bounds[k]), int(bounds[k + 1])
-        if b > a:
-            np.matmul(normal[a:b], frames[k, :3], out=out[a:b])
-    return out
+    return _by_part(part, normal, frames[:, :3])
 
 
 def _part_moments(part: NDArray[np.intp], n: int, w: NDArray[np.float64], x: NDArray[np.float64],
@@ -405,8 +406,8 @@ def _part_moments(part: NDArray[np.intp], n: int, w: NDArray[np.float64], x: NDA
 class Tracker:
     """Tracks a body through a stream of frames from a given initial pose.
 
-    The body is shared and never mutated; the tracker keeps only the previous frame's pyramid and the last
-    two poses (the restarts' velocity), so memory does not grow with the number of frames.
+    The body is shared and never mutated; the tracker keeps only the previous frame's pyramid, the last
+    two poses (the restarts' velocity) and the light, so memory does not grow with the number of frames.
     """
 
     def __init__(self, body: Body, pose: Pose, options: TrackerOptions | None = None) -> None:
