@@ -257,7 +257,8 @@ class FrameResult:
 _Stats = tuple[float, float, int]  # RMS residual [grey], inlier share, number of pixels
 # the closed ranges of the plain numeric options (the others are checked where they are more than a range)
 _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
-    "coarsest_width": (1, np.inf), "reparam_from_deg": (0.0, 90.0), "keyframe_weight": (0.0, np.inf),
+    "levels": (0, np.inf), "iterations": (1, np.inf), "fine_iterations": (0, np.inf), "coarsest_width": (1, np.inf),
+    "reparam_from_deg": (0.0, 90.0), "keyframe_weight": (0.0, np.inf),
     "max_points": (1, np.inf), "damping": (0.0, np.inf), "min_facing": (-1.0, 1.0), "tolerance_px": (0.0, np.inf),
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
@@ -423,9 +424,6 @@ class Tracker:
         """
         self.body = body
         self.options = options or TrackerOptions()
-        if self.options.levels < 0 or self.options.iterations < 1 or self.options.fine_iterations < 0:
-            raise InitError(f"levels {self.options.levels} must be >= 0, iterations "
-                            f"{self.options.iterations} >= 1 and fine_iterations {self.options.fine_iterations} >= 0")
         for name, (lo, hi) in _OPTION_BOUNDS.items():
             value = getattr(self.options, name)
             if not lo <= value <= hi:

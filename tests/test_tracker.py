@@ -162,7 +162,8 @@ def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body)
 
 
 @pytest.mark.parametrize(("option", "value"), [("max_points", 0), ("margin", -1), ("min_facing", 1.5),
-                                               ("damping", -1e-3), ("reparam_from_deg", 95.0)])
+                                               ("damping", -1e-3), ("reparam_from_deg", 95.0), ("levels", -1),
+                                               ("iterations", 0), ("fine_iterations", -1)])
 def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
     with pytest.raises(InitError, match=f"tracker option {option}={value!r} must be within"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(**{option: value}))
@@ -188,8 +189,6 @@ def test_bad_initial_pose_and_frame_size_are_refused(body):
     bad[8] = np.nan
     with pytest.raises(InitError, match="NaN"):
         Tracker(body, Pose(bad, 100.0))
-    with pytest.raises(InitError, match="fine_iterations -1"):
-        Tracker(body, Pose(q, 100.0), TrackerOptions(fine_iterations=-1))
     with pytest.raises(InitError, match=r"gain_range \(1.2, 2.0\) must hold 1"):
         Tracker(body, Pose(q, 100.0), TrackerOptions(gain_range=(1.2, 2.0)))
     tr = Tracker(body, Pose(q, 100.0))
