@@ -120,26 +120,29 @@ class TrackerOptions:
             from the solution whose pixels on that chain cost least, and keeps it if it costs less once
             solved again at full resolution (on the same 20 renderings, 3.88 -> 3.44 px; on 20 more, 5.05 ->
             4.46 px; over 300 frames, mixed: see BENCHMARKS.md).
-        recall: each chain (limb) remembers its joint angles from the last frame where every seen part of it
-            agreed with the first-frame model (per-part confidence, see :class:`FrameResult`) at least
-            ``recall_confidence[1]``; on a frame where one of its parts falls below ``recall_confidence[0]``,
-            the frame is restarted once more from its solution with those angles put back (the restart's
-            chains then keep, limb by limb, whichever fits its pixels better). A limb usually slips off its
-            pixels over a few frames, so the angles from before are nearer the truth than the velocity
-            extrapolated from after. On 96 seeded 90-frame renderings the geometric mean of the median
-            errors went 2.42 -> 2.35 px (lower on 36, higher on 35) and the CMU clips' mean errors 6.30 /
-            5.43 / 5.34 -> 5.42 / 4.31 / 5.09 px; on 96 more that played no part in the choice, 2.53 ->
-            2.41 (lower on 42, higher on 32) and 6.68 / 5.25 / 5.66 -> 5.98 / 4.41 / 5.38. Solving again
-            under the same trigger from the solution itself (a control) gave 2.39 and 6.18 / 5.40 / 5.69 on
-            the first set: the remembered angles, not the extra solve, make most of it. Off by default,
-            because over 300 frames it did worse where it counts most: on 24 seeded renderings the
-            geometric mean of the medians went 10.7 -> 9.8 px but the mean error 18.5 -> 20.7 and the
-            mean worst frame 50.1 -> 56.4 (Tai Chi's worst frame higher on 3 of 4; skipping the recall on
-            frames flagged lost helped the lost clips, not Tai Chi); it also costs up to a quarter
-            of the speed on clips that lose limbs, and on real video it does harm: the default's elbow and
-            wrist error on book / sister / walk went 0.395 / 0.293 / 0.251 -> 0.473 / 0.324 / 0.270
-            shoulder widths (BENCHMARKS.md).
+        recall: each chain (limb) remembers its joint angles from the last frame where it was tracked well;
+            on a frame where it has slipped, the frame is restarted once more from its solution with those
+            angles put back (the restart's chains then keep, limb by limb, whichever fits its pixels better). A
+            limb usually slips off its pixels over a few frames, so the angles from before are nearer the
+            truth than the velocity extrapolated from after. What "well" and "slipped" mean is
+            ``recall_trigger``'s. With the background trigger, on 96 seeded 90-frame renderings the geometric
+            mean of the median errors / mean error / mean worst frame went 1.89 / 3.33 / 10.44 -> 1.67 / 2.94
+            / 9.60 px (lower on 49 of 96, higher on 24; 51 renderings meeting the core issue's bars against
+            42); on 96 more that played no part in it, 2.02 / 3.48 / 10.68 -> 1.80 / 2.96 / 9.20 (lower on 55,
+            higher on 24; 48 against 45); over 300 frames (24 renderings) 8.94 / 14.43 / 40.01 -> 6.84 / 9.84
+            / 28.93 (lower on 15, higher on 9; 131_03 31.5 -> 14.4 px). With the model trigger, the rule
+            before, it was off: on an older tracker it gained over 90 frames (2.42 -> 2.35 px) and lost over
+            300 (mean error 18.5 -> 20.7, mean worst frame 50.1 -> 56.4). On the real clips the default
+            preset's elbow and wrist error on book / sister / walk goes 0.405 / 0.280 / 0.280 -> 0.388 / 0.299
+            / 0.442 shoulder widths with it, so :meth:`flow`, the preset for real video, keeps it off
+            (BENCHMARKS.md).
         recall_confidence: (lost below, kept from) for ``recall``, each in [-1, 1].
+        recall_trigger: what marks a chain lost for ``recall``: ``"model"``, one of its parts agreeing with the
+            first-frame model below ``recall_confidence[0]``; or ``"background"``, more than half of one of its
+            parts' last-frame pixels having moved as the background did rather than as the body did (see
+            :meth:`Tracker._background_share`), its angles then remembered only where every part's share is
+            under a fifth as well. A limb lost on the background can still correlate 0.6-0.8 with the
+            first-frame model, but its pixels move with the background.
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -172,8 +175,9 @@ class TrackerOptions:
     restarts: tuple[str, ...] = ("velocity",)
     restart_drop: float = 0.01
     restart_chains: bool = True
-    recall: bool = False
+    recall: bool = True
     recall_confidence: tuple[float, float] = (0.5, 0.8)
+    recall_trigger: str = "background"
 
     @classmethod
     def flow(cls) -> TrackerOptions:
@@ -203,7 +207,8 @@ class TrackerOptions:
         the clothes fold or a hand turns, so the recall fired on most frames and pulled the limbs back to
         stale angles (0.274 / 0.206 / 0.146 -> 0.286 / 0.412 / 0.369, at two thirds of the speed).
         """
-        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0))
+        return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
+                   recall=False)
 
     @classmethod
     def fast(cls) -> TrackerOptions:
@@ -219,7 +224,7 @@ class TrackerOptions:
     def paper(cls) -> TrackerOptions:
         """The paper's method: one linear least-squares solve per frame, full resolution, no weights."""
         return cls(levels=1, iterations=1, fine_iterations=0, robust=False, keyframe_weight=0.0, photometric=False,
-                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=())
+                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=(), recall=False)
 
 
 @dataclass(frozen=True)
@@ -265,6 +270,7 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
 }
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
+RECALL_TRIGGERS = ("background", "model")  # what TrackerOptions.recall_trigger may name
 # the option sets `pintrack track --method` names, for the command line and the benchmark alike
 PRESETS = {"pintrack": TrackerOptions, "fast": TrackerOptions.fast, "flow": TrackerOptions.flow,
            "paper": TrackerOptions.paper}
@@ -438,6 +444,8 @@ class Tracker:
         for name in self.options.restarts:
             if name not in RESTARTS:
                 raise NameNotFoundError("restart", name, RESTARTS)
+        if self.options.recall_trigger not in RECALL_TRIGGERS:
+            raise NameNotFoundError("recall trigger", self.options.recall_trigger, RECALL_TRIGGERS)
         self._levels = self.options.levels
         q = np.asarray(pose.q, dtype=np.float64)
         if q.shape != (body.nq,):
@@ -451,6 +459,9 @@ class Tracker:
         self.pose = Pose(q=body.clip(q), scale_px_per_m=float(pose.scale_px_per_m))
         self._data = body.model.createData()
         self._prev: list[Level] | None = None
+        self._prev2: list[Level] | None = None  # the pyramid before the last (the background test)
+        self._bg_shift: NDArray[np.float64] | None = None  # (2,) the background's motion from it to the last [px]
+        self._bg_share = np.zeros(len(body.parts))  # (P,) share of each part's last-frame pixels the background owns
         self._prev_pose: Pose | None = None  # the pose of the frame before the last
         self._last_confidence = 1.0
         self._keys: list[_Template] | None = None
@@ -513,13 +524,20 @@ class Tracker:
             pose = self._flow_prediction(prev_grey, grey, pose)
         self._key_sample = None
         tpls: list[_Template] = []  # coarsest first while built (the order the pixel subsets are drawn in)
+        watch_background = opts.recall and opts.recall_trigger == "background"
+        if watch_background:
+            self._bg_share = np.zeros(len(self.body.parts))
         for lv in reversed(range(levels)):
             ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
             level_tpls = [self._template(self._prev[lv], lv, self.pose, ras)]
+            if lv == 0 and watch_background:
+                self._bg_share = self._background_share(level_tpls[0])
             if self._keys is not None:
                 level_tpls.append(self._visible(self._keys[lv], lv, self.pose, ras))
             tpls.append(_merged(level_tpls, len(self.body.parts)))
         tpls.reverse()
+        # ras is the last frame's raster at full resolution: the background's motion is sought outside it
+        bg_shift = self._background_shift(self._prev[0], pyr[0], ras.part_id < 0) if watch_background else None
         pose, stats = self._solve(pyr, tpls, pose)
         confidence, parts = self._confidence()
         if opts.restarts and self._prev_pose is not None and confidence < self._last_confidence - opts.restart_drop:
@@ -539,6 +557,9 @@ class Tracker:
             self._light = self._fit_light(pyr[0], tpls[0], pose)
         self._prev_pose = self.pose
         self.pose = pose
+        if watch_background:
+            self._bg_shift = bg_shift
+            self._prev2 = self._prev if bg_shift is not None else None
         self._prev = pyr
         self._last_confidence = confidence
         residual, inliers, n_pixels = stats
@@ -603,6 +624,7 @@ class Tracker:
         extrapolation from after. Returns None when no chain is recalled.
         """
         lost_below, kept_from = self.options.recall_confidence
+        by_background = self.options.recall_trigger == "background"
         q = pose.q.copy()
         recalled = False
         for c, chain in enumerate(self.body.chains):
@@ -613,9 +635,14 @@ class Tracker:
             idx = list(chain.q_index)
             worst = float(seen.min())
             kept = self._memory[c]
-            if worst >= kept_from:
+            if by_background:
+                share = float(np.max(self._bg_share[list(chain.parts)]))
+                good, lost = worst >= kept_from and share < 0.2, share > 0.5
+            else:
+                good, lost = worst >= kept_from, worst < lost_below
+            if good:
                 self._memory[c] = pose.q[idx]  # a list index copies
-            elif worst < lost_below and kept is not None:
+            elif lost and kept is not None:
                 q[idx] = kept
                 recalled = True
         return Pose(q, pose.scale_px_per_m) if recalled else None
@@ -703,6 +730,52 @@ class Tracker:
         samp = img.at_pixels(rows, cols).astype(np.float64)
         w = np.clip(-ras.normal_z[rows, cols], 0, 1).astype(np.float64)
         return _Template(part, local, samp[:, 0], samp[:, 1:], w, normal, normal_cam)
+
+    @staticmethod
+    def _background_shift(prev: Level, img: Level, background: NDArray[np.bool_]) -> NDArray[np.float64] | None:
+        """(2,) the background's image motion from ``prev`` to ``img`` [px], or None where too little of it is seen.
+
+        The median motion of corners tracked by pyramidal Lucas-Kanade from the last frame's background, kept
+        three pixels clear of the body, so the few corners that land on a moving limb do not count. (Phase
+        correlation of the whole frames, tried first, returned 0.7 px for a 4 px shift: the still body and the
+        frame's borders pulled its peak.)
+        """
+        a = np.clip(prev.stack[:, :, 0], 0, 255).astype(np.uint8)
+        b = np.clip(img.stack[:, :, 0], 0, 255).astype(np.uint8)
+        mask = cv2.erode(background.astype(np.uint8) * 255, np.ones((7, 7), np.uint8))
+        corners = cv2.goodFeaturesToTrack(a, 60, 0.01, 10, mask=mask)
+        if corners is None or len(corners) < 8:
+            return None
+        moved, found, _ = cv2.calcOpticalFlowPyrLK(a, b, corners, None, winSize=(9, 9), maxLevel=3)
+        ok = found.ravel() == 1
+        if np.sum(ok) < 8:
+            return None
+        return np.asarray(np.median((moved - corners).reshape(-1, 2)[ok], axis=0), dtype=np.float64)
+
+    def _background_share(self, tpl: _Template) -> NDArray[np.float64]:
+        """(P,) the share of each part's last-frame pixels (full resolution) that moved with the background.
+
+        Each pixel of the last frame came either from where the body's motion from the frame before puts its
+        surface point or, had the pose slipped onto the background there, from where the background's motion
+        puts it. A pixel counts for the background where the two places are more than a pixel apart and the
+        background's explains its brightness better by 3 grey levels. Zero without the frames or motions it
+        needs, and for parts with fewer than 20 (weighted) pixels. Leaves ``self._data`` at ``self.pose``.
+        """
+        n = len(self.body.parts)
+        if self._prev2 is None or self._prev_pose is None or self._bg_shift is None:
+            return np.zeros(n)
+        body = self.body
+        body.part_poses(self._prev_pose.q, self._data)
+        uv_body = self._camera(0, self._prev_pose).project(_world_points(_joint_frames(body, self._data), tpl))
+        body.part_poses(self.pose.q, self._data)
+        uv_bg = self._camera(0, self.pose).project(_world_points(_joint_frames(body, self._data), tpl)) - self._bg_shift
+        v_body, in_body = self._prev2[0].sample(uv_body)
+        v_bg, in_bg = self._prev2[0].sample(uv_bg)
+        apart = np.linalg.norm(uv_body - uv_bg, axis=1) > 1.0
+        closer = np.abs(v_bg[:, 0] - tpl.value) + 3.0 < np.abs(v_body[:, 0] - tpl.value)
+        background = apart & in_body & in_bg & closer
+        total = np.bincount(tpl.part, tpl.weight, n)
+        return np.where(total > 20, np.bincount(tpl.part, tpl.weight * background, n) / np.maximum(total, 1e-9), 0.0)
 
     def _visible(self, key: _Template, level: int, pose: Pose, ras: Raster) -> _Template:
         """The keyframe pixels not hidden at the current pose (z-buffer test against the raster at ``pose``)."""

@@ -10,7 +10,16 @@ from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
-from pintrack.tracker import FrameResult, Tracker, TrackerOptions, _joint_frames, _merged, _Template, _world_points
+from pintrack.tracker import (
+    RECALL_TRIGGERS,
+    FrameResult,
+    Tracker,
+    TrackerOptions,
+    _joint_frames,
+    _merged,
+    _Template,
+    _world_points,
+)
 
 
 def _scored(body: Body, motion: Motion, res: list[FrameResult], render: RenderOptions) -> FrameErrors:
@@ -135,18 +144,19 @@ def test_a_restart_takes_each_limb_from_the_solution_that_fits_it(body, monkeypa
     assert whole.px[-1] > 2.0 * err.px[-1]
 
 
-def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body):
+@pytest.mark.parametrize("trigger", RECALL_TRIGGERS)
+def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body, trigger):
     """At frame 8 the tracker's left arm is thrown 45 degrees off (as a limb that slipped): its parts no
-    longer agree with the first-frame model, the angles it kept while they did are solved from again, and
-    the arm is back at once. Without the recall neither the plain solve nor the velocity restart (which
-    extrapolates from the wrong arm) finds it again."""
+    longer agree with the first-frame model and its pixels move with the background, the angles it kept
+    while neither was so are solved from again, and the arm is back at once. Without the recall neither
+    the plain solve nor the velocity restart (which extrapolates from the wrong arm) finds it again."""
     m = taichi_motion(body, 14)
     render = RenderOptions()
     clip = list(frames(body, m, render))
     arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
 
     def track(recall: bool) -> np.ndarray:
-        tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(recall=recall))
+        tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(recall=recall, recall_trigger=trigger))
         res = []
         for k, frame in enumerate(clip):
             if k == 8:
@@ -172,6 +182,11 @@ def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
 def test_a_recall_confidence_out_of_order_is_refused(body):
     with pytest.raises(InitError, match=r"recall_confidence \(0.9, 0.5\) must be"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(recall_confidence=(0.9, 0.5)))
+
+
+def test_an_unknown_recall_trigger_is_refused_with_the_valid_ones(body):
+    with pytest.raises(NameNotFoundError, match=r"recall trigger 'modle' not in \[background, model\]"):
+        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(recall_trigger="modle"))
 
 
 def test_an_unknown_restart_is_refused_with_the_valid_ones(body):
@@ -308,3 +323,26 @@ def test_a_whole_body_turn_is_tracked_closer_with_the_light_fitted(body):
             _, err = _track(body, m, RenderOptions(seed=seed), TrackerOptions(lighting=lighting))
             medians[lighting] += float(np.median(err.px))
     assert medians[True] < 0.85 * medians[False]
+
+
+def test_last_frame_pixels_that_moved_with_the_background_are_counted_by_part(body):
+    """A limb tracked onto the background: its last-frame pixels moved as the background did, the still
+    body's as the body did, so the share counts the one and not the other."""
+    m = taichi_motion(body, 1)
+    still = Motion(q=np.repeat(m.q[:1], 3, axis=0), scale=np.repeat(m.scale[:1], 3), fps=30, name="still")
+    video = list(frames(body, still, RenderOptions(background_speed_px=3.0, noise_sigma=0, jpeg_quality=0)))
+    right_arm = next(c for c in body.chains if body.parts[c.parts[0]].name == "right_upper_arm")
+    off = m.q[0].copy()
+    off[right_arm.q_index[1]] += np.radians(70.0)  # abducted out over the background
+    pose = Pose(body.clip(off), float(m.scale[0]))
+    tracker = Tracker(body, pose, TrackerOptions(recall=True, recall_trigger="background"))
+    for frame in video[:2]:
+        tracker.step(frame)
+    assert tracker._bg_shift is not None and np.allclose(tracker._bg_shift, (-3.0, -2.88), atol=0.2)
+    tracker.pose = tracker._prev_pose = pose  # held at the slipped pose over both frames
+    assert tracker._prev is not None
+    share = tracker._background_share(tracker._template(tracker._prev[0], 0, pose))
+    by_name = dict(zip([p.name for p in body.parts], share, strict=True))
+    assert by_name["right_forearm"] > 0.6 and by_name["right_hand"] > 0.6
+    for name in ("torso", "head", "left_thigh", "right_thigh", "left_calf", "right_calf"):
+        assert by_name[name] < 0.05
