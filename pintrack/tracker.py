@@ -525,8 +525,6 @@ class Tracker:
         self._key_sample = None
         tpls: list[_Template] = []  # coarsest first while built (the order the pixel subsets are drawn in)
         watch_background = opts.recall and opts.recall_trigger == "background"
-        if watch_background:
-            self._bg_share = np.zeros(len(self.body.parts))
         for lv in reversed(range(levels)):
             ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
             level_tpls = [self._template(self._prev[lv], lv, self.pose, ras)]
@@ -559,7 +557,7 @@ class Tracker:
         self.pose = pose
         if watch_background:
             self._bg_shift = bg_shift
-            self._prev2 = self._prev if bg_shift is not None else None
+            self._prev2 = self._prev
         self._prev = pyr
         self._last_confidence = confidence
         residual, inliers, n_pixels = stats
@@ -762,7 +760,7 @@ class Tracker:
         needs, and for parts with fewer than 20 (weighted) pixels. Leaves ``self._data`` at ``self.pose``.
         """
         n = len(self.body.parts)
-        if self._prev2 is None or self._prev_pose is None or self._bg_shift is None:
+        if self._prev2 is None or self._prev_pose is None or self._bg_shift is None:  # first frames, bare scenes
             return np.zeros(n)
         body = self.body
         body.part_poses(self._prev_pose.q, self._data)
