@@ -29,6 +29,7 @@ from pintrack.image import Level, pyramid
 from pintrack.lighting import light_step, relit
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
+from pintrack.search import ChainKinematics, PartModel, search_angles
 
 
 @dataclass(frozen=True)
@@ -143,6 +144,21 @@ class TrackerOptions:
             :meth:`Tracker._background_share`), its angles then remembered only where every part's share is
             under a fifth as well. A limb lost on the background can still correlate 0.6-0.8 with the
             first-frame model, but its pixels move with the background.
+        search: with ``recall``, a chain marked lost is also searched for (:mod:`pintrack.search`): its angles
+            sampled widely, part by part, and scored by how well its parts' first-frame appearance fits the
+            frame at full resolution; the frame is restarted from the winner as well as from the recalled
+            angles, and that restart judges the lost chains by their first-frame model alone (their last-frame
+            pixels moved with the background, and hold them where they slipped to). The recall brings a limb
+            back to where it was; the search finds it where it has gone, a swing no pyramid level reaches. Off
+            by default, for its cost: on 96 seeded 90-frame renderings the geometric mean of the median errors
+            / mean error / mean worst frame went 1.67 / 2.94 / 9.60 -> 1.61 / 2.67 / 9.63 px (52 renderings
+            meeting the core issue's bars against 51), at 14 frames per second instead of 22 (the median over
+            renderings, two at a time on two cores); searching on every lost frame, 1.60 / 2.62 / 9.37 (54) at
+            9. The worst frames stay: the limbs lost longest on the CMU clips are hidden behind the torso,
+            where the first-frame model has nothing to be matched with, and the search then finds a pose for
+            them elsewhere about as often as it helps (BENCHMARKS.md).
+        search_every: a chain is searched at most once in this many frames (it is usually marked lost again
+            on the frames after it was found: its pixels there came from the background of the frame before).
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -178,6 +194,8 @@ class TrackerOptions:
     recall: bool = True
     recall_confidence: tuple[float, float] = (0.5, 0.8)
     recall_trigger: str = "background"
+    search: bool = False
+    search_every: int = 5
 
     @classmethod
     def flow(cls) -> TrackerOptions:
@@ -267,6 +285,7 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "max_points": (1, np.inf), "damping": (0.0, np.inf), "min_facing": (-1.0, 1.0), "tolerance_px": (0.0, np.inf),
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
+    "search_every": (1, np.inf),
 }
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
@@ -473,6 +492,9 @@ class Tracker:
         self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
         self._rng = np.random.default_rng(0)
         self._memory: list[NDArray[np.float64] | None] = [None] * len(body.chains)  # see _recall
+        self._kinematics: list[ChainKinematics] | None = None  # see _searched, made on first use
+        self._part_models: dict[int, PartModel] = {}  # chain -> its first-frame model at full resolution
+        self._search_frame = [-(10**9)] * len(body.chains)  # the frame each chain was last searched in
         self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
         ends = []
         for k, p in enumerate(body.parts):
@@ -547,9 +569,21 @@ class Tracker:
             if starts:
                 pose, stats = self._restart(pyr, tpls, (pose, stats), starts)
                 confidence, parts = self._confidence()
-        recalled = self._recall(pose, parts) if opts.recall else None
-        if recalled is not None:
-            pose, stats = self._restart(pyr, tpls, (pose, stats), [recalled])
+        recalled, lost_chains = self._recall(pose, parts) if opts.recall else (None, [])
+        starts = [] if recalled is None else [recalled]
+        due = [c for c in lost_chains if self._index - self._search_frame[c] >= opts.search_every]
+        if opts.search and due and self._keys is not None:
+            for c in due:
+                self._search_frame[c] = self._index
+            starts.append(self._searched(pyr[0], 0, pose, due))
+        if starts:
+            judged = tpls
+            if opts.search and lost_chains:
+                # a lost chain's last-frame pixels moved with the background: they hold it where it slipped to,
+                # and would outvote its first-frame model for the pose the search found
+                lost_parts = [k for c in lost_chains for k in self.body.chains[c].parts]
+                judged = [replace(t, weight=t.weight * ~((t.source == 0) & np.isin(t.part, lost_parts))) for t in tpls]
+            pose, stats = self._restart(pyr, judged, (pose, stats), starts)
             confidence, parts = self._confidence()
         if opts.lighting and opts.photometric:
             self._light = self._fit_light(pyr[0], tpls[0], pose)
@@ -611,7 +645,7 @@ class Tracker:
         self._evaluate(pyr[0], 0, found[base][0], tpls[0], sigmas, jacobian=False)
         return found[base]
 
-    def _recall(self, pose: Pose, parts: NDArray[np.float64]) -> Pose | None:
+    def _recall(self, pose: Pose, parts: NDArray[np.float64]) -> tuple[Pose | None, list[int]]:
         """Remember each chain's angles where it agrees with the first-frame model; recall them where it does not.
 
         A chain's agreement is its worst seen part's (``parts``: (P,) per-part correlation, nan where unseen).
@@ -619,12 +653,17 @@ class Tracker:
         ``recall_confidence[0]`` the last kept angles replace the chain's in the returned start. A limb
         usually slips off its pixels over a few frames (the roll about its long axis first, which the step
         prior does not resist), so the angles from before it slipped are nearer the truth than any
-        extrapolation from after. Returns None when no chain is recalled.
+        extrapolation from after.
+
+        Returns:
+            The start with the recalled angles (None when no chain is recalled), and the indices of the
+            chains marked lost (recalled or not: one lost before any angles were kept has none to recall).
         """
         lost_below, kept_from = self.options.recall_confidence
         by_background = self.options.recall_trigger == "background"
         q = pose.q.copy()
         recalled = False
+        lost_chains = []
         for c, chain in enumerate(self.body.chains):
             seen = parts[list(chain.parts)]
             seen = seen[np.isfinite(seen)]
@@ -640,10 +679,51 @@ class Tracker:
                 good, lost = worst >= kept_from, worst < lost_below
             if good:
                 self._memory[c] = pose.q[idx]  # a list index copies
-            elif lost and kept is not None:
-                q[idx] = kept
-                recalled = True
-        return Pose(q, pose.scale_px_per_m) if recalled else None
+            elif lost:
+                lost_chains.append(c)
+                if kept is not None:
+                    q[idx] = kept
+                    recalled = True
+        return (Pose(q, pose.scale_px_per_m) if recalled else None), lost_chains
+
+    def _searched(self, img: Level, level: int, pose: Pose, chains: list[int]) -> Pose:
+        """``pose`` with each of ``chains`` put where its first-frame appearance fits ``img`` (level ``level``) best.
+
+        Searched about the chain's angles at ``pose`` and its remembered ones (see :func:`search_angles`),
+        one chain after another, each with the ones before it already moved.
+        """
+        body = self.body
+        if self._kinematics is None:
+            self._kinematics = [ChainKinematics.of(body, c) for c in body.chains]
+        assert self._keys is not None
+        cam = self._camera(level, pose)
+        q = pose.q.copy()
+        for c in chains:
+            chain, kin = body.chains[c], self._kinematics[c]
+            model = self._part_models.get(c)
+            if model is None:
+                model = self._part_models[c] = self._part_model(self._keys[level], chain.parts, kin)
+            if not len(model.part):
+                continue
+            idx = list(chain.q_index)
+            centres = [q[idx]] + ([self._memory[c]] if self._memory[c] is not None else [])
+            pin.forwardKinematics(body.model, self._data, q)
+            parent = self._data.oMi[kin.parent].homogeneous
+            q[idx], _ = search_angles(kin, model, parent, np.array(centres), img, cam, self.options.min_facing,
+                                      self._light, self._rng)
+        return Pose(q, pose.scale_px_per_m)
+
+    def _part_model(self, key: _Template, parts: tuple[int, ...], kin: ChainKinematics) -> PartModel:
+        """The first-frame model ``key``'s points on ``parts``, for :func:`search_angles`."""
+        sel = np.isin(key.part, parts) & (key.weight > 0)
+        joint_of = {int(j): i for i, j in enumerate(kin.joints)}
+        part = key.part[sel]
+        return PartModel(
+            joint=np.array([joint_of[self.body.parts[k].joint_id] for k in part], dtype=np.intp),
+            part=np.searchsorted(np.array(sorted(parts)), part),
+            local=key.local[sel], normal=_or_zeros(key.normal, len(key.part))[sel], value=key.value[sel],
+            normal_then=_or_zeros(key.normal_cam, len(key.part))[sel], weight=key.weight[sel],
+        )
 
     def _confidence(self) -> tuple[float, NDArray[np.float64]]:
         """Agreement of the first-frame model as last sampled (1 and nan parts without a model)."""

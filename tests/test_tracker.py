@@ -173,7 +173,7 @@ def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body,
 
 @pytest.mark.parametrize(("option", "value"), [("max_points", 0), ("margin", -1), ("min_facing", 1.5),
                                                ("damping", -1e-3), ("reparam_from_deg", 95.0), ("levels", -1),
-                                               ("iterations", 0), ("fine_iterations", -1)])
+                                               ("iterations", 0), ("fine_iterations", -1), ("search_every", 0)])
 def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
     with pytest.raises(InitError, match=f"tracker option {option}={value!r} must be within"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(**{option: value}))
@@ -346,3 +346,22 @@ def test_last_frame_pixels_that_moved_with_the_background_are_counted_by_part(bo
     assert by_name["right_forearm"] > 0.6 and by_name["right_hand"] > 0.6
     for name in ("torso", "head", "left_thigh", "right_thigh", "left_calf", "right_calf"):
         assert by_name[name] < 0.05
+
+
+def test_a_limb_that_jumped_beyond_the_solves_reach_is_searched_for_and_found(body):
+    """From frame 6 the left arm is 50 degrees further out and its elbow bent 35 more (a swing faster than
+    any frame rate follows: the hand jumps some 25 px). The solve cannot reach it and the recalled angles
+    are the old ones; once the arm's pixels are seen to move with the background (frame 7) it is searched
+    for by its appearance and found, where without the search it stays lost."""
+    m = taichi_motion(body, 14)
+    arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
+    idx = list(arm.q_index)
+    q = m.q.copy()
+    q[6:, idx[1]] += np.radians(50.0)
+    q[6:, idx[3]] += np.radians(35.0)
+    jump = Motion(q=np.array([body.clip(x) for x in q]), scale=m.scale, fps=30, name="jump")
+    _, found = _track(body, jump, RenderOptions(), TrackerOptions(search=True))
+    _, lost = _track(body, jump, RenderOptions())
+    assert not TrackerOptions().search
+    assert found.px[:6].max() < 1.0 and found.px[8:].max() < 1.5
+    assert lost.px[8:].min() > 2.5 * found.px[8:].max()

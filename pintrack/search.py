@@ -1,0 +1,267 @@
+"""Search of one chain's (limb's) angles by the appearance of its parts: the reach beyond the pyramid.
+
+The photometric solve follows a limb a few pixels a frame from where it was. A limb that has slipped off its
+pixels (a fast swing, a part seen end-on) is not brought back by the solve, which is drawn to whatever its
+slipped pixels now lie on. This module samples the chain's angles widely instead, and scores each sample
+by how well the first-frame appearance model of the chain's parts correlates with the frame where the
+sample puts them; the best samples are sampled around again, more narrowly. The winner is only a start:
+the tracker solves from it and keeps it if its photometric cost is lower (``Tracker._restart``).
+
+Each sample's joint frames are composed here in numpy, all samples at once, rather than by a Pinocchio
+forward-kinematics call per sample: the chain's joints are revolutes in series, so a sample's placement
+of joint ``j`` is ``parent @ M_1 @ Rot(a_1, q_1) @ ... @ M_j @ Rot(a_j, q_j)``, with ``M`` Pinocchio's joint
+placements and ``a`` the joints' axes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from pintrack.body import Body, Chain
+from pintrack.camera import Camera
+from pintrack.image import Level
+from pintrack.lighting import shading
+
+
+@dataclass(frozen=True)
+class ChainKinematics:
+    """What the samples' joint frames are composed from, for one chain.
+
+    Attributes:
+        joints: (J,) int Pinocchio joint ids of the chain, parent first.
+        parent: Pinocchio id of the joint the chain hangs from.
+        placements: (J, 4, 4) float64 each joint's placement in its parent joint's frame [m].
+        axes: (J, 3) float64 each joint's unit axis in its own frame.
+        lower: (J,) float64 lower limits [rad].
+        upper: (J,) float64 upper limits [rad].
+    """
+
+    joints: NDArray[np.intp]
+    parent: int
+    placements: NDArray[np.float64]
+    axes: NDArray[np.float64]
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, body: Body, chain: Chain) -> ChainKinematics:
+        """The kinematics of ``chain`` of ``body``."""
+        model = body.model
+        by_q = {int(model.idx_qs[j]): j for j in range(2, model.njoints)}
+        joints = np.array([by_q[i] for i in chain.q_index], dtype=np.intp)
+        data = model.createData()
+        pin.computeJointJacobians(model, data, pin.neutral(model))
+        axes = []
+        for j in joints:
+            w = pin.getJointJacobian(model, data, int(j), pin.ReferenceFrame.LOCAL)[3:, model.idx_vs[int(j)]]
+            axes.append(w / np.linalg.norm(w))
+        idx = np.array(chain.q_index) - 7
+        return cls(
+            joints=joints,
+            parent=int(model.parents[int(joints[0])]),
+            placements=np.array([model.jointPlacements[int(j)].homogeneous for j in joints]),
+            axes=np.array(axes),
+            lower=body.lower[idx].copy(),
+            upper=body.upper[idx].copy(),
+        )
+
+    def frames(self, parent: NDArray[np.float64], angles: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Camera-frame placements of the chain's joints for many samples of its angles.
+
+        Args:
+            parent: (4, 4) float64 camera-frame placement of the parent joint [m].
+            angles: (H, J) float64 the samples' angles [rad].
+
+        Returns:
+            (H, J, 4, 4) float64 each sample's joint placements [m].
+        """
+        h, n = angles.shape
+        out = np.empty((h, n, 4, 4))
+        current = np.broadcast_to(parent, (h, 4, 4))
+        for j in range(n):
+            rot = np.zeros((h, 4, 4))
+            rot[:, :3, :3] = _rodrigues(self.axes[j], angles[:, j])
+            rot[:, 3, 3] = 1.0
+            current = current @ self.placements[j] @ rot
+            out[:, j] = current
+        return out
+
+
+def _rodrigues(axis: NDArray[np.float64], angle: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(H, 3, 3) rotations by ``angle`` (H,) [rad] about the unit ``axis`` (3,)."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * k + (1 - c) * (k @ k)
+
+
+@dataclass(frozen=True)
+class PartModel:
+    """The first-frame appearance of a chain's parts at one pyramid level.
+
+    Attributes:
+        joint: (N,) int index into the chain's joints of the joint carrying each point.
+        part: (N,) int the part of each point, numbered 0..K-1 within the chain.
+        local: (N, 3) float64 points in their joint's frame [m].
+        normal: (N, 3) float64 unit surface normals in their joint's frame.
+        value: (N,) float64 the first frame's brightness [grey].
+        normal_then: (N, 3) float64 the points' unit normals in the first frame (camera frame).
+        weight: (N,) float64 each point's weight.
+    """
+
+    joint: NDArray[np.intp]
+    part: NDArray[np.intp]
+    local: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    value: NDArray[np.float64]
+    normal_then: NDArray[np.float64]
+    weight: NDArray[np.float64]
+
+
+def appearance_scores(kin: ChainKinematics, model: PartModel, parent: NDArray[np.float64],
+                      angles: NDArray[np.float64], img: Level, cam: Camera, min_facing: float,
+                      light: NDArray[np.float64]) -> NDArray[np.float64]:
+    """How well each sample of the chain's angles puts its parts' first-frame appearance on the frame.
+
+    Each part's score is the normalised cross-correlation of its model's brightness with the frame's at the
+    points that face the camera (so a part's gain and offset do not count), the model relit for the way each
+    point's normal has turned under ``light`` (:mod:`pintrack.lighting`), weighted by the share
+    of the model's weight so seen: a sample that turns a part's modelled side away, or puts it outside the
+    frame, scores less. The chain's score is the weight-averaged score of its parts.
+
+    Args:
+        kin: the chain's kinematics.
+        model: its parts' first-frame appearance at the level of ``img``.
+        parent: (4, 4) float64 camera-frame placement of the joint the chain hangs from [m].
+        angles: (H, J) float64 samples of the chain's angles [rad].
+        img: the frame at the model's level.
+        cam: the camera of that level.
+        min_facing: points facing the camera less than this (the cosine) are not seen.
+        light: (3,) float64 the camera-frame light (:func:`pintrack.lighting.shading`; zero: none).
+
+    Returns:
+        (H,) float64 scores in [-1, 1].
+    """
+    frames = kin.frames(parent, angles)
+    h, n = len(angles), len(model.local)
+    pts = np.empty((h, 3, n))
+    normal = np.empty((h, 3, n))
+    for j in np.unique(model.joint):
+        sel = np.flatnonzero(model.joint == j)
+        # (H, 3, 3) @ (3, n): numpy's matmul, many times faster here than an einsum over both
+        pts[:, :, sel] = frames[:, j, :3, :3] @ model.local[sel].T + frames[:, j, :3, 3:]
+        normal[:, :, sel] = frames[:, j, :3, :3] @ model.normal[sel].T
+    uv = np.empty((h, n, 2))
+    uv[..., 0] = pts[:, 0] * cam.scale_px_per_m + cam.width / 2.0
+    uv[..., 1] = pts[:, 1] * cam.scale_px_per_m + cam.height / 2.0
+    samp, inside = img.sample(uv.reshape(-1, 2))
+    y = samp[:, 0].reshape(h, n).astype(np.float64)
+    w = model.weight * ((-normal[:, 2] > min_facing) & inside.reshape(h, n))
+    x = model.value * (shading(np.einsum("hjn->hnj", normal).reshape(-1, 3), light).reshape(h, n)
+                       / shading(model.normal_then, light))
+    n_parts = int(model.part.max()) + 1
+    total = float(model.weight.sum())
+    score = np.zeros(h)
+    for k in range(n_parts):
+        sel = np.flatnonzero(model.part == k)
+        wk, xk, yk = w[:, sel], x[:, sel], y[:, sel]
+        sw = wk.sum(axis=1)
+        sws = np.maximum(sw, 1e-9)
+        wx, wy = wk * xk, wk * yk
+        mx, my = wx.sum(axis=1) / sws, wy.sum(axis=1) / sws
+        vx = np.einsum("hn,hn->h", wx, xk) / sws - mx**2
+        vy = np.einsum("hn,hn->h", wy, yk) / sws - my**2
+        cxy = np.einsum("hn,hn->h", wx, yk) / sws - mx * my
+        ncc = cxy / np.sqrt(np.maximum(vx * vy, 1e-9))
+        score += np.where(sw > 5, ncc * sw, 0.0)
+    return score / max(total, 1e-9)
+
+
+def _subset(model: PartModel, keep: NDArray[np.bool_]) -> PartModel:
+    """The points ``keep`` (N,) of ``model``, their parts renumbered 0..K-1."""
+    part = model.part[keep]
+    return PartModel(model.joint[keep], np.unique(part, return_inverse=True)[1].astype(np.intp), model.local[keep],
+                     model.normal[keep], model.value[keep], model.normal_then[keep], model.weight[keep])
+
+
+def _distinct(pool: NDArray[np.float64], scores: NDArray[np.float64], joints: NDArray[np.bool_], apart: float,
+              keep: int) -> NDArray[np.intp]:
+    """Indices of the ``keep`` best of ``pool`` (H, J) whose ``joints`` differ by more than ``apart`` [rad].
+
+    The best samples of a round tend to crowd one optimum; a limb's appearance has others nearly as good (a
+    forearm's pronation trading against the elbow's bend), so each seeds the next round only if it is
+    not a near copy of a better one.
+    """
+    order = np.argsort(-scores)
+    chosen: list[int] = []
+    for i in order:
+        if all(np.max(np.abs(pool[i, joints] - pool[j, joints])) > apart for j in chosen):
+            chosen.append(int(i))
+            if len(chosen) == keep:
+                break
+    return np.array(chosen, dtype=np.intp)
+
+
+def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.float64],
+                  centres: NDArray[np.float64], img: Level, cam: Camera, min_facing: float,
+                  light: NDArray[np.float64], rng: np.random.Generator, samples: int = 100,
+                  rounds: tuple[float, ...] = (0.5, 0.2, 0.08), keep: int = 6) -> tuple[NDArray[np.float64], float]:
+    """The chain's angles whose parts' appearance best fits the frame, searched part by part, coarse to fine.
+
+    A chain's parts hang from it one after another (upper arm, forearm, hand), and a part's place depends
+    only on the joints up to the one carrying it. So the search goes by stages, one per carrying joint from
+    the chain's start: each stage samples the joints new to it widely and the ones before narrowly, and
+    scores only the parts carried so far (a three-angle search per stage rather than one over all seven,
+    which a few thousand samples cover far too thinly). Within a stage, the first round draws ``samples``
+    about each of the best ``keep`` so far (at the first stage, about each of ``centres``: the last solution,
+    remembered angles) with a spread of ``rounds[0]`` [rad], and as many again uniformly within the new
+    joints' limits; each later round draws about the best so far with the next, narrower spread. Every
+    sample is clipped to the limits, and the centres are scored too.
+
+    Args:
+        kin: the chain's kinematics.
+        model: its parts' first-frame appearance at the level of ``img``.
+        parent: (4, 4) float64 camera-frame placement of the joint the chain hangs from [m].
+        centres: (C, J) float64 angles to search about [rad].
+        img: the frame at the model's level.
+        cam: the camera of that level.
+        min_facing: points facing the camera less than this (the cosine) are not seen.
+        light: (3,) float64 the camera-frame light (:func:`pintrack.lighting.shading`; zero: none).
+        rng: the random generator (seeded by the caller: results are reproducible).
+        samples: samples per seed and round.
+        rounds: the spread of each round [rad].
+        keep: how many of the best seed the next round.
+
+    Returns:
+        (J,) float64 the best angles [rad] and their score over all the chain's parts.
+    """
+    lo, hi = kin.lower, kin.upper
+    n = len(lo)
+    pool = np.asarray(centres, dtype=np.float64).reshape(-1, n)
+    first = 0
+    for carrier in np.unique(model.joint):
+        sub = _subset(model, model.joint <= carrier)
+        new = np.zeros(n, dtype=bool)
+        new[first:carrier + 1] = True
+        scores = appearance_scores(kin, sub, parent, pool, img, cam, min_facing, light)
+        for r, spread in enumerate(rounds):
+            top = _distinct(pool, scores, new, 0.5 * spread, keep)
+            best = pool[top]
+            # the joints before this stage refined, the new ones searched
+            sigma = np.where(new, spread, 0.25 * spread)
+            drawn = [c + sigma * rng.standard_normal((samples, n)) for c in best]
+            if r == 0:
+                uniform = np.repeat(best, samples, axis=0)
+                span = np.minimum(hi - lo, 2 * np.pi)
+                uniform[:, new] = (lo + span * rng.random((len(uniform), n)))[:, new]
+                drawn.append(uniform)
+            batch = np.clip(np.concatenate(drawn), lo, hi)
+            pool = np.concatenate([best, batch])
+            scores = np.concatenate([scores[top],
+                                     appearance_scores(kin, sub, parent, batch, img, cam, min_facing, light)])
+        first = carrier + 1
+    k = int(np.argmax(scores))
+    return pool[k], float(scores[k])

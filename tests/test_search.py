@@ -1,0 +1,86 @@
+import numpy as np
+import pinocchio as pin
+
+from pintrack.body import Body
+from pintrack.image import pyramid
+from pintrack.pose import Pose
+from pintrack.search import ChainKinematics, appearance_scores, search_angles
+from pintrack.synth.motion import Motion, taichi_motion
+from pintrack.synth.render import RenderOptions
+from pintrack.synth.sequence import frames
+from pintrack.tracker import Tracker
+from tests.conftest import random_pose
+
+
+def test_the_chains_joint_frames_are_pinocchios_forward_kinematics(body):
+    rng = np.random.default_rng(3)
+    data = body.model.createData()
+    for chain in body.chains:
+        kin = ChainKinematics.of(body, chain)
+        q = random_pose(body, rng)
+        angles = rng.uniform(kin.lower, kin.upper, (4, len(chain.q_index)))
+        pin.forwardKinematics(body.model, data, q)
+        got = kin.frames(data.oMi[kin.parent].homogeneous, angles)
+        for h, a in enumerate(angles):
+            qq = q.copy()
+            qq[list(chain.q_index)] = a
+            pin.forwardKinematics(body.model, data, qq)
+            want = np.array([data.oMi[int(j)].homogeneous for j in kin.joints])
+            assert np.allclose(got[h], want, atol=1e-12)
+
+
+def _thrown_arm(body: Body) -> tuple[Motion, list[int], np.ndarray]:
+    """Tai Chi's first frame, then the same with the left arm swung far (abducted, the elbow bent)."""
+    m = taichi_motion(body, 1)
+    arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
+    idx = list(arm.q_index)
+    q1 = m.q[0].copy()
+    q1[idx[1]] += np.radians(50.0)
+    q1[idx[3]] += np.radians(35.0)
+    q1 = body.clip(q1)
+    return Motion(q=np.stack([m.q[0], q1]), scale=np.repeat(m.scale[:1], 2), fps=30, name="thrown"), idx, q1[idx]
+
+
+def _arm_points_px(body: Body, q: np.ndarray, scale: float, parts: tuple[int, ...]) -> np.ndarray:
+    centres, _ = body.part_poses(q)
+    return centres[list(parts), :2] * scale
+
+
+def _render_light() -> np.ndarray:
+    """(3,) the renderer's light as :mod:`pintrack.lighting` writes it: 0.45 + 0.75 max(n . l, 0) over 0.45."""
+    light = np.array([-0.35, -0.55, -0.75])
+    return (0.75 / 0.45) * light / np.linalg.norm(light)
+
+
+def test_a_limb_swung_beyond_the_solves_reach_is_found_by_its_appearance(body):
+    """The left arm swings 50 degrees out and its elbow bends 35 between two frames (its hand moves some
+    25 px): searched from where it was, the arm is found within a couple of pixels. Its true angles score
+    far better than the old ones, and better still with the model relit for its turned normals."""
+    motion, idx, true_angles = _thrown_arm(body)
+    video = list(frames(body, motion, RenderOptions()))
+    scale = float(motion.scale[0])
+    tracker = Tracker(body, Pose(motion.q[0], scale))
+    tracker.step(video[0])
+    assert tracker._keys is not None
+    chain = next(ch for ch in body.chains if ch.name.startswith("left_shoulder"))
+    kin = ChainKinematics.of(body, chain)
+    model = tracker._part_model(tracker._keys[0], chain.parts, kin)
+    img = pyramid(video[1], 1)[0]
+    cam = tracker._camera(0, tracker.pose)
+    data = body.model.createData()
+    pin.forwardKinematics(body.model, data, motion.q[0])
+    parent = data.oMi[kin.parent].homogeneous
+    old = motion.q[0][idx]
+    light = _render_light()
+    found, score = search_angles(kin, model, parent, old[None], img, cam, 0.25, light, np.random.default_rng(0))
+    lit = appearance_scores(kin, model, parent, np.stack([old, true_angles]), img, cam, 0.25, light)
+    unlit = appearance_scores(kin, model, parent, true_angles[None], img, cam, 0.25, np.zeros(3))
+    assert lit[1] > 0.9 and lit[0] < 0.2 and unlit[0] < lit[1] - 0.1
+    assert score >= lit[1] - 0.02
+    q = motion.q[0].copy()
+    q[idx] = found
+    truth = _arm_points_px(body, motion.q[1], scale, chain.parts)
+    start_px = np.linalg.norm(_arm_points_px(body, motion.q[0], scale, chain.parts) - truth, axis=1)
+    found_px = np.linalg.norm(_arm_points_px(body, q, scale, chain.parts) - truth, axis=1)
+    assert start_px.max() > 20.0
+    assert found_px.max() < 2.0
