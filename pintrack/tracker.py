@@ -148,15 +148,18 @@ class TrackerOptions:
             sampled widely, part by part, and scored by how well its parts' first-frame appearance fits the
             frame at full resolution; the frame is restarted from the winner as well as from the recalled
             angles, and that restart judges the lost chains by their first-frame model alone (their last-frame
-            pixels moved with the background, and hold them where they slipped to). The recall brings a limb
-            back to where it was; the search finds it where it has gone, a swing no pyramid level reaches. Off
-            by default, for its cost: on 96 seeded 90-frame renderings the geometric mean of the median errors
-            / mean error / mean worst frame went 1.67 / 2.94 / 9.60 -> 1.61 / 2.67 / 9.63 px (52 renderings
-            meeting the core issue's bars against 51), at 14 frames per second instead of 22 (the median over
-            renderings, two at a time on two cores); searching on every lost frame, 1.60 / 2.62 / 9.37 (54) at
-            9. The worst frames stay: the limbs lost longest on the CMU clips are hidden behind the torso,
-            where the first-frame model has nothing to be matched with, and the search then finds a pose for
-            them elsewhere about as often as it helps (BENCHMARKS.md).
+            pixels are those of the place they slipped to, and hold them there). The recall brings a limb
+            back to where it was; the search finds it where it has gone, a swing no pyramid level reaches. On
+            96 seeded 90-frame renderings the geometric mean of the median errors / mean error / mean worst
+            frame went 1.67 / 2.94 / 9.60 -> 1.60 / 2.71 / 9.62 px (53 renderings meeting the core issue's
+            bars against 51); on 96 more that played no part in it, 1.80 / 2.96 / 9.20 -> 1.57 / 2.75 / 9.73
+            (57 against 48); over 300 frames (24 renderings) 6.84 / 9.84 / 28.93 -> 4.00 / 6.76 / 25.94
+            (lower on 21). It costs a seventh of the speed there (19 against 22 frames per second, the median
+            over renderings). The worst frames of 90 stay: the limbs lost longest on the CMU clips are hidden
+            behind the torso, where the first-frame model has nothing to be matched with. On the real clips
+            it does harm (the default preset's book / sister / walk 0.388 / 0.299 / 0.442 -> 0.653 / 0.317 /
+            0.845 shoulder widths: plain clothes give the model little to find a limb by), and :meth:`flow`
+            keeps the recall, and so the search, off (BENCHMARKS.md).
         search_every: a chain is searched at most once in this many frames (it is usually marked lost again
             on the frames after it was found: its pixels there came from the background of the frame before).
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
@@ -194,7 +197,7 @@ class TrackerOptions:
     recall: bool = True
     recall_confidence: tuple[float, float] = (0.5, 0.8)
     recall_trigger: str = "background"
-    search: bool = False
+    search: bool = True
     search_every: int = 5
 
     @classmethod
@@ -288,6 +291,10 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "search_every": (1, np.inf),
 }
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
+# the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
+# the tracker, whose solve refines what the search finds, 60 / 60 / 4 did as well as 100 / all / 6 at a
+# fifth of the cost (BENCHMARKS.md); on its own the larger budget finds a swung arm more often
+_SEARCH_POINTS, _SEARCH_SAMPLES, _SEARCH_KEEP = 60, 60, 4
 RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 RECALL_TRIGGERS = ("background", "model")  # what TrackerOptions.recall_trigger may name
 # the option sets `pintrack track --method` names, for the command line and the benchmark alike
@@ -579,8 +586,9 @@ class Tracker:
         if starts:
             judged = tpls
             if opts.search and lost_chains:
-                # a lost chain's last-frame pixels moved with the background: they hold it where it slipped to,
-                # and would outvote its first-frame model for the pose the search found
+                # a lost chain's last-frame pixels are those of the place it slipped to (on the background
+                # trigger, seen to move with the background): they hold it there, and would outvote its
+                # first-frame model for the pose the search found
                 lost_parts = [k for c in lost_chains for k in self.body.chains[c].parts]
                 judged = [replace(t, weight=t.weight * ~((t.source == 0) & np.isin(t.part, lost_parts))) for t in tpls]
             pose, stats = self._restart(pyr, judged, (pose, stats), starts)
@@ -710,12 +718,16 @@ class Tracker:
             pin.forwardKinematics(body.model, self._data, q)
             parent = self._data.oMi[kin.parent].homogeneous
             q[idx], _ = search_angles(kin, model, parent, np.array(centres), img, cam, self.options.min_facing,
-                                      self._light, self._rng)
+                                      self._light, self._rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP)
         return Pose(q, pose.scale_px_per_m)
 
     def _part_model(self, key: _Template, parts: tuple[int, ...], kin: ChainKinematics) -> PartModel:
-        """The first-frame model ``key``'s points on ``parts``, for :func:`search_angles`."""
+        """The first-frame model ``key``'s points on ``parts`` (at most ``_SEARCH_POINTS`` a part), for the search."""
         sel = np.isin(key.part, parts) & (key.weight > 0)
+        for k in parts:
+            ids = np.flatnonzero(sel & (key.part == k))
+            sel[ids] = False
+            sel[ids[:: max(1, -(-len(ids) // _SEARCH_POINTS))]] = True
         joint_of = {int(j): i for i, j in enumerate(kin.joints)}
         part = key.part[sel]
         return PartModel(

@@ -360,8 +360,8 @@ def test_a_limb_that_jumped_beyond_the_solves_reach_is_searched_for_and_found(bo
     q[6:, idx[1]] += np.radians(50.0)
     q[6:, idx[3]] += np.radians(35.0)
     jump = Motion(q=np.array([body.clip(x) for x in q]), scale=m.scale, fps=30, name="jump")
-    _, found = _track(body, jump, RenderOptions(), TrackerOptions(search=True))
-    _, lost = _track(body, jump, RenderOptions())
-    assert not TrackerOptions().search
+    _, found = _track(body, jump, RenderOptions())
+    _, lost = _track(body, jump, RenderOptions(), TrackerOptions(search=False))
+    assert TrackerOptions().search
     assert found.px[:6].max() < 1.0 and found.px[8:].max() < 1.5
     assert lost.px[8:].min() > 2.5 * found.px[8:].max()
