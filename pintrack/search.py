@@ -18,10 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 
-from pintrack.body import Body, Chain
+from pintrack.body import Body, Chain, _joint_axes
 from pintrack.camera import Camera
 from pintrack.image import Level
 from pintrack.lighting import shading
@@ -53,18 +52,13 @@ class ChainKinematics:
         model = body.model
         by_q = {int(model.idx_qs[j]): j for j in range(2, model.njoints)}
         joints = np.array([by_q[i] for i in chain.q_index], dtype=np.intp)
-        data = model.createData()
-        pin.computeJointJacobians(model, data, pin.neutral(model))
-        axes = []
-        for j in joints:
-            w = pin.getJointJacobian(model, data, int(j), pin.ReferenceFrame.LOCAL)[3:, model.idx_vs[int(j)]]
-            axes.append(w / np.linalg.norm(w))
+        axes = _joint_axes(model)
         idx = np.array(chain.q_index) - 7
         return cls(
             joints=joints,
             parent=int(model.parents[int(joints[0])]),
             placements=np.array([model.jointPlacements[int(j)].homogeneous for j in joints]),
-            axes=np.array(axes),
+            axes=np.array([axes[int(j)] for j in joints]),
             lower=body.lower[idx].copy(),
             upper=body.upper[idx].copy(),
         )
@@ -154,10 +148,7 @@ def appearance_scores(kin: ChainKinematics, model: PartModel, parent: NDArray[np
         # (H, 3, 3) @ (3, n): numpy's matmul, many times faster here than an einsum over both
         pts[:, :, sel] = frames[:, j, :3, :3] @ model.local[sel].T + frames[:, j, :3, 3:]
         normal[:, :, sel] = frames[:, j, :3, :3] @ model.normal[sel].T
-    uv = np.empty((h, n, 2))
-    uv[..., 0] = pts[:, 0] * cam.scale_px_per_m + cam.width / 2.0
-    uv[..., 1] = pts[:, 1] * cam.scale_px_per_m + cam.height / 2.0
-    samp, inside = img.sample(uv.reshape(-1, 2))
+    samp, inside = img.sample(cam.project(np.moveaxis(pts, 1, 2)).reshape(-1, 2))
     y = samp[:, 0].reshape(h, n).astype(np.float64)
     w = model.weight * ((-normal[:, 2] > min_facing) & inside.reshape(h, n))
     x = model.value * (shading(np.einsum("hjn->hnj", normal).reshape(-1, 3), light).reshape(h, n)
