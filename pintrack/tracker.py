@@ -582,7 +582,7 @@ class Tracker:
         if opts.search and due and self._keys is not None:
             for c in due:
                 self._search_frame[c] = self._index
-            starts.append(self._searched(pyr[0], 0, pose, due))
+            starts.append(self._searched(pyr[0], pose, due))
         if starts:
             judged = tpls
             if opts.search and lost_chains:
@@ -694,8 +694,8 @@ class Tracker:
                     recalled = True
         return (Pose(q, pose.scale_px_per_m) if recalled else None), lost_chains
 
-    def _searched(self, img: Level, level: int, pose: Pose, chains: list[int]) -> Pose:
-        """``pose`` with each of ``chains`` put where its first-frame appearance fits ``img`` (level ``level``) best.
+    def _searched(self, img: Level, pose: Pose, chains: list[int]) -> Pose:
+        """``pose`` with each of ``chains`` put where its first-frame appearance fits ``img`` (full resolution) best.
 
         Searched about the chain's angles at ``pose`` and its remembered ones (see :func:`search_angles`),
         one chain after another, each with the ones before it already moved.
@@ -704,13 +704,13 @@ class Tracker:
         if self._kinematics is None:
             self._kinematics = [ChainKinematics.of(body, c) for c in body.chains]
         assert self._keys is not None
-        cam = self._camera(level, pose)
+        cam = self._camera(0, pose)
         q = pose.q.copy()
         for c in chains:
             chain, kin = body.chains[c], self._kinematics[c]
             model = self._part_models.get(c)
             if model is None:
-                model = self._part_models[c] = self._part_model(self._keys[level], chain.parts, kin)
+                model = self._part_models[c] = self._part_model(self._keys[0], chain.parts, kin)
             if not len(model.part):
                 continue
             idx = list(chain.q_index)
