@@ -115,6 +115,53 @@ class PartModel:
     weight: NDArray[np.float64]
 
 
+def _placed(kin: ChainKinematics, model: PartModel, parent: NDArray[np.float64],
+            angles: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The model's points and normals in the camera frame for each of ``angles`` (H, J).
+
+    Returns:
+        points: (H, 3, N) float64 [m]; normals: (H, 3, N) float64 unit vectors.
+    """
+    frames = kin.frames(parent, angles)
+    h, n = len(angles), len(model.local)
+    pts = np.empty((h, 3, n))
+    normal = np.empty((h, 3, n))
+    for j in np.unique(model.joint):
+        sel = np.flatnonzero(model.joint == j)
+        # (H, 3, 3) @ (3, n): numpy's matmul, many times faster here than an einsum over both
+        pts[:, :, sel] = frames[:, j, :3, :3] @ model.local[sel].T + frames[:, j, :3, 3:]
+        normal[:, :, sel] = frames[:, j, :3, :3] @ model.normal[sel].T
+    return pts, normal
+
+
+def seen_share(kin: ChainKinematics, model: PartModel, parent: NDArray[np.float64], angles: NDArray[np.float64],
+               cam: Camera, min_facing: float) -> NDArray[np.float64]:
+    """How much of the chain's first-frame model each sample of its angles shows: what the search can judge by.
+
+    The share of the model's weight at points that face the camera (``min_facing``, the cosine) and fall
+    inside the frame. A limb turned so that the first frame's side of it faces away (a body seen from the
+    side that was seen from the front) shows little of its model: at its true angles it then scores near
+    0 however well it is placed, and the search can only find some other pose that turns the modelled
+    side back into view.
+
+    Args:
+        kin: the chain's kinematics.
+        model: its parts' first-frame appearance.
+        parent: (4, 4) float64 camera-frame placement of the joint the chain hangs from [m].
+        angles: (H, J) float64 samples of the chain's angles [rad].
+        cam: the camera of the model's level.
+        min_facing: points facing the camera less than this are not seen.
+
+    Returns:
+        (H,) float64 shares in [0, 1].
+    """
+    pts, normal = _placed(kin, model, parent, angles)
+    xy = cam.project(np.moveaxis(pts, 1, 2)) - 0.5  # pixel centres at +0.5, inside as Level.sample has it
+    inside = np.all((xy >= 0) & (xy <= np.array([cam.width - 1, cam.height - 1])), axis=-1)
+    seen = model.weight * ((-normal[:, 2] > min_facing) & inside)
+    return np.asarray(seen.sum(axis=1) / max(float(model.weight.sum()), 1e-9), dtype=np.float64)
+
+
 def appearance_scores(kin: ChainKinematics, model: PartModel, parent: NDArray[np.float64],
                       angles: NDArray[np.float64], img: Level, cam: Camera, min_facing: float,
                       light: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -139,15 +186,8 @@ def appearance_scores(kin: ChainKinematics, model: PartModel, parent: NDArray[np
     Returns:
         (H,) float64 scores in [-1, 1].
     """
-    frames = kin.frames(parent, angles)
     h, n = len(angles), len(model.local)
-    pts = np.empty((h, 3, n))
-    normal = np.empty((h, 3, n))
-    for j in np.unique(model.joint):
-        sel = np.flatnonzero(model.joint == j)
-        # (H, 3, 3) @ (3, n): numpy's matmul, many times faster here than an einsum over both
-        pts[:, :, sel] = frames[:, j, :3, :3] @ model.local[sel].T + frames[:, j, :3, 3:]
-        normal[:, :, sel] = frames[:, j, :3, :3] @ model.normal[sel].T
+    pts, normal = _placed(kin, model, parent, angles)
     samp, inside = img.sample(cam.project(np.moveaxis(pts, 1, 2)).reshape(-1, 2))
     y = samp[:, 0].reshape(h, n).astype(np.float64)
     w = model.weight * ((-normal[:, 2] > min_facing) & inside.reshape(h, n))

@@ -29,7 +29,7 @@ from pintrack.image import Level, pyramid
 from pintrack.lighting import light_step, relit
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
-from pintrack.search import ChainKinematics, PartModel, search_angles
+from pintrack.search import ChainKinematics, PartModel, search_angles, seen_share
 
 
 @dataclass(frozen=True)
@@ -162,6 +162,19 @@ class TrackerOptions:
             keeps the recall, and so the search, off (BENCHMARKS.md).
         search_every: a chain is searched at most once in this many frames (it is usually marked lost again
             on the frames after it was found: its pixels there came from the background of the frame before).
+        search_min_seen: a lost chain is searched for only if at least this share of its first-frame model
+            faces the camera inside the frame at its solution (:func:`pintrack.search.seen_share`). A limb
+            seen from the side the first frame did not see scores near 0 at its true angles, and the search
+            can only find a pose that turns the modelled side back into view: on the core issue's 131_01
+            rendering, seen from the side in its last ten frames, that took the error from 9 to 26 px (with
+            0.15, its worst frame is 10.12 px). With 0.15, on 96 seeded 90-frame renderings the geometric
+            mean of the median errors / mean error / mean worst frame went 1.60 / 2.71 / 9.62 -> 1.61 / 2.73
+            / 9.36 px (51 renderings meeting the core issue's bars against 53; the median changed on 3); on
+            96 more, 1.57 / 2.75 / 9.73 -> 1.55 / 2.67 / 9.44 (57 against 57); over 300 frames (24
+            renderings) 4.00 / 6.76 / 25.94 -> 4.06 / 5.87 / 20.62 (131_03's mean worst frame 76.8 -> 45.5).
+            At 0.3 it gained more over 90 frames and lost over 300 (the median higher on 13 of 24): a chain
+            whose solution has turned its model away has often slipped, and the search is what brings it
+            back (BENCHMARKS.md).
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -199,6 +212,7 @@ class TrackerOptions:
     recall_trigger: str = "background"
     search: bool = True
     search_every: int = 5
+    search_min_seen: float = 0.15
 
     @classmethod
     def flow(cls) -> TrackerOptions:
@@ -288,7 +302,7 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "max_points": (1, np.inf), "damping": (0.0, np.inf), "min_facing": (-1.0, 1.0), "tolerance_px": (0.0, np.inf),
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
-    "search_every": (1, np.inf),
+    "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0),
 }
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 # the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
@@ -698,7 +712,8 @@ class Tracker:
         """``pose`` with each of ``chains`` put where its first-frame appearance fits ``img`` (full resolution) best.
 
         Searched about the chain's angles at ``pose`` and its remembered ones (see :func:`search_angles`),
-        one chain after another, each with the ones before it already moved.
+        one chain after another, each with the ones before it already moved. A chain that shows less than
+        ``search_min_seen`` of its model at ``pose`` is left where it is (see that option).
         """
         body = self.body
         if self._kinematics is None:
@@ -714,10 +729,13 @@ class Tracker:
             if not len(model.part):
                 continue
             idx = list(chain.q_index)
-            centres = [q[idx]] + ([self._memory[c]] if self._memory[c] is not None else [])
             pin.forwardKinematics(body.model, self._data, q)
             parent = self._data.oMi[kin.parent].homogeneous
-            q[idx], _ = search_angles(kin, model, parent, np.array(centres), img, cam, self.options.min_facing,
+            shown = seen_share(kin, model, parent, q[idx][None], cam, self.options.min_facing)[0]
+            if shown < self.options.search_min_seen:
+                continue
+            centres = np.array([q[idx]] + ([self._memory[c]] if self._memory[c] is not None else []))
+            q[idx], _ = search_angles(kin, model, parent, centres, img, cam, self.options.min_facing,
                                       self._light, self._rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP)
         return Pose(q, pose.scale_px_per_m)
 

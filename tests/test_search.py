@@ -3,12 +3,12 @@ import pinocchio as pin
 
 from pintrack.body import Body
 from pintrack.image import pyramid
-from pintrack.pose import Pose
-from pintrack.search import ChainKinematics, appearance_scores, search_angles
+from pintrack.pose import Pose, matrix_to_quat_xyzw, quat_xyzw_to_matrix
+from pintrack.search import ChainKinematics, appearance_scores, search_angles, seen_share
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
-from pintrack.tracker import Tracker
+from pintrack.tracker import Tracker, TrackerOptions
 from tests.conftest import random_pose
 
 
@@ -90,3 +90,57 @@ def test_a_limb_swung_beyond_the_solves_reach_is_found_by_its_appearance(body):
         if found_px[-1] < 2.0:
             assert score >= lit[1] - 0.05  # found there, it scores as the truth does
     assert sum(e < 2.0 for e in found_px) >= 4
+
+
+def _turned(q: np.ndarray, deg: float) -> np.ndarray:
+    """``q`` with the whole body turned by ``deg`` about the camera's vertical axis through its root."""
+    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    out = q.copy()
+    out[3:7] = matrix_to_quat_xyzw(np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]) @ quat_xyzw_to_matrix(q[3:7]))
+    return out
+
+
+def _first_frame_tracker(body: Body, options: TrackerOptions | None = None) -> tuple[Tracker, list, Motion]:
+    """A tracker that has seen the first frame of :func:`_thrown_arm`, the video, and the motion."""
+    motion, _, _ = _thrown_arm(body)
+    video = list(frames(body, motion, RenderOptions()))
+    tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), options)
+    tracker.step(video[0])
+    return tracker, video, motion
+
+
+def test_a_limb_turned_to_show_its_unmodelled_side_shows_little_of_its_model(body):
+    """The first-frame model of the left arm is all seen at the first pose; with the body turned about its
+    vertical the share falls, to nothing once the modelled side faces away; outside the frame it is 0."""
+    tracker, _, motion = _first_frame_tracker(body)
+    chain = next(ch for ch in body.chains if ch.name.startswith("left_shoulder"))
+    kin = ChainKinematics.of(body, chain)
+    model = tracker._part_model(tracker._keys[0], chain.parts, kin)
+    cam = tracker._camera(0, tracker.pose)
+    data = body.model.createData()
+    angles = motion.q[0][list(chain.q_index)][None]
+    shares = []
+    for deg in (0.0, 60.0, 180.0):
+        pin.forwardKinematics(body.model, data, _turned(motion.q[0], deg))
+        shares.append(float(seen_share(kin, model, data.oMi[kin.parent].homogeneous, angles, cam, 0.25)[0]))
+    assert shares[0] > 0.99 and 0.05 < shares[1] < 0.95 and shares[2] < 0.02
+    away = motion.q[0].copy()
+    away[0] += 10.0  # 10 m to the side: far outside the frame
+    pin.forwardKinematics(body.model, data, away)
+    assert seen_share(kin, model, data.oMi[kin.parent].homogeneous, angles, cam, 0.25)[0] == 0.0
+
+
+def test_a_limb_that_shows_too_little_of_its_model_is_not_searched_for(body):
+    """Turned to face away, the left arm shows none of its first-frame model, so any sample that turns the
+    modelled side back would outscore its true angles: it is left where it is, unless the option allows
+    the search anyway."""
+    tracker, video, motion = _first_frame_tracker(body)
+    anyway, _, _ = _first_frame_tracker(body, TrackerOptions(search_min_seen=0.0))
+    c = next(i for i, ch in enumerate(body.chains) if ch.name.startswith("left_shoulder"))
+    idx = list(body.chains[c].q_index)
+    img = pyramid(video[1], 1)[0]
+    facing_away = Pose(_turned(motion.q[0], 180.0), float(motion.scale[0]))
+    assert np.array_equal(tracker._searched(img, facing_away, [c]).q[idx], facing_away.q[idx])
+    assert not np.allclose(anyway._searched(img, facing_away, [c]).q[idx], facing_away.q[idx])
+    facing = Pose(motion.q[0], float(motion.scale[0]))
+    assert not np.allclose(tracker._searched(img, facing, [c]).q[idx], facing.q[idx])

@@ -173,7 +173,8 @@ def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body,
 
 @pytest.mark.parametrize(("option", "value"), [("max_points", 0), ("margin", -1), ("min_facing", 1.5),
                                                ("damping", -1e-3), ("reparam_from_deg", 95.0), ("levels", -1),
-                                               ("iterations", 0), ("fine_iterations", -1), ("search_every", 0)])
+                                               ("iterations", 0), ("fine_iterations", -1), ("search_every", 0),
+                                               ("search_min_seen", 1.5)])
 def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
     with pytest.raises(InitError, match=f"tracker option {option}={value!r} must be within"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(**{option: value}))
