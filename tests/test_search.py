@@ -4,6 +4,7 @@ import pinocchio as pin
 from pintrack.body import Body
 from pintrack.image import pyramid
 from pintrack.pose import Pose, matrix_to_quat_xyzw, quat_xyzw_to_matrix
+from pintrack.reparam import rotation_vector_matrix
 from pintrack.search import ChainKinematics, appearance_scores, search_angles, seen_share
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
@@ -94,9 +95,9 @@ def test_a_limb_swung_beyond_the_solves_reach_is_found_by_its_appearance(body):
 
 def _turned(q: np.ndarray, deg: float) -> np.ndarray:
     """``q`` with the whole body turned by ``deg`` about the camera's vertical axis through its root."""
-    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
     out = q.copy()
-    out[3:7] = matrix_to_quat_xyzw(np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]) @ quat_xyzw_to_matrix(q[3:7]))
+    turn = rotation_vector_matrix(np.array([0.0, np.radians(deg), 0.0]))
+    out[3:7] = matrix_to_quat_xyzw(turn @ quat_xyzw_to_matrix(q[3:7]))
     return out
 
 
