@@ -209,8 +209,14 @@ class Body:
         pin.forwardKinematics(self.model, data, q)
         frames = self.part_frames(data)
         rot = frames[:, :3, :3]
-        centres = np.einsum("kij,kj->ki", rot, self._part_centres) + frames[:, :3, 3]
-        return centres, np.matmul(rot, self._part_rotations)
+        return self._centres(frames), np.matmul(rot, self._part_rotations)
+
+    def part_centres(self, data: pin.Data) -> NDArray[np.float64]:
+        """(P, 3) float64 camera-frame ellipsoid centres [m] of every part, as ``data``'s joint placements put them."""
+        return self._centres(self.part_frames(data))
+
+    def _centres(self, frames: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.einsum("kij,kj->ki", frames[:, :3, :3], self._part_centres) + frames[:, :3, 3]
 
     def part_frames(self, data: pin.Data) -> NDArray[np.float64]:
         """(P, 4, 4) float64 camera-frame placement of every part's joint frame, as ``data`` holds them [m]."""

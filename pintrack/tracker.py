@@ -325,6 +325,7 @@ class _Evaluation(NamedTuple):
     stats: _Stats
     cam: Camera
     part_cost: NDArray[np.float64]  # (P,) the cost's share of each part
+    key_sample: _KeySample | None  # the first-frame model's samples (None without that model)
 
 
 @dataclass
@@ -370,6 +371,11 @@ class _Template:
         g = self.group
         starts = np.flatnonzero(np.r_[True, g[1:] != g[:-1]]) if len(g) else np.zeros(0, dtype=np.intp)
         return starts, g[starts]
+
+
+_KeySample = tuple[_Template, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+"""The first-frame model's pixels as last sampled: the merged template, the frame's brightness (N,) [grey], the
+pixels' weights (N,) and the template brightness relit for the frame (N,) [grey] (all of the merged template)."""
 
 
 def _or_zeros(normals: NDArray[np.float64], n: int) -> NDArray[np.float64]:
@@ -510,7 +516,7 @@ class Tracker:
         self._prev_grey: NDArray[np.uint8] | None = None
         self._dis: Any = None  # cv2.DISOpticalFlow, made on first use
         # the first-frame model's last samples: template, frame brightness, weights, relit brightness
-        self._key_sample: tuple[_Template, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
+        self._key_sample: _KeySample | None = None
         self._rng = np.random.default_rng(0)
         self._memory: list[NDArray[np.float64] | None] = [None] * len(body.chains)  # see _recall
         self._kinematics: list[ChainKinematics] | None = None  # see _searched, made on first use
@@ -664,7 +670,7 @@ class Tracker:
                 return pose, stats
         elif base == len(found) - 1:
             return found[base]  # the last evaluation was of the winner
-        self._evaluate(pyr[0], 0, found[base][0], tpls[0], sigmas, jacobian=False)
+        self._restore(found[base][0], evals[base])
         return found[base]
 
     def _recall(self, pose: Pose, parts: NDArray[np.float64]) -> tuple[Pose | None, list[int]]:
@@ -919,27 +925,37 @@ class Tracker:
             step = np.asarray(-np.linalg.solve(hess + np.diag(reg), grad), dtype=np.float64)
             trial = apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso,
                                opts.reparam_from_deg)
-            moved = self._moved_px(pose, trial, cam)
             if not opts.robust:  # the paper's plain solve: take the step as it comes
                 pose = trial
                 ev = self._evaluate(img, level, pose, tpl, sigmas, jacobian=it + 1 < iterations)
                 continue
+            before = self.body.part_centres(self._data)  # of pose: the trial's evaluation moves self._data
             new = self._evaluate(img, level, trial, tpl, sigmas, jacobian=True)
+            moved = self._moved_px(before, cam)
             if new.cost <= cost:
                 pose, ev = trial, new
                 lam = max(lam / 3, 1e-6)
             else:
                 lam *= 10
-                self._evaluate(img, level, pose, tpl, sigmas, jacobian=False)  # restore the kinematics
+                self._restore(pose, ev)
             if moved < opts.tolerance_px:
                 break
         return pose, ev.stats
 
-    def _moved_px(self, a: Pose, b: Pose, cam: Camera) -> float:
-        """The largest image motion of a part centre from pose a (whose kinematics ``self._data`` holds) to b."""
-        ca = np.array([self._data.oMi[p.joint_id].act(p.centre) for p in self.body.parts])
-        cb = self.body.part_poses(b.q, self._data)[0]
-        return float(cam.scale_px_per_m * np.max(np.linalg.norm((cb - ca)[:, :2], axis=1)))
+    def _moved_px(self, before: NDArray[np.float64], cam: Camera) -> float:
+        """The largest image motion [px] of a part centre from ``before`` (P, 3) [m] to where ``self._data`` puts it."""
+        moved = self.body.part_centres(self._data) - before
+        return float(cam.scale_px_per_m * np.max(np.linalg.norm(moved[:, :2], axis=1)))
+
+    def _restore(self, pose: Pose, ev: _Evaluation) -> None:
+        """Put ``self._data`` and the first-frame model's samples back at ``pose``, evaluated earlier as ``ev``.
+
+        Only the joint placements are needed after an evaluation (by the next step and the templates): the
+        forward kinematics alone costs a small part of evaluating again.
+        """
+        pin.forwardKinematics(self.body.model, self._data, pose.q)
+        if ev.key_sample is not None:
+            self._key_sample = ev.key_sample
 
     def _evaluate(
         self, img: Level, level: int, pose: Pose, tpl: _Template, sigmas: list[float], jacobian: bool
@@ -969,8 +985,9 @@ class Tracker:
             self._fit_photometric(tpl, value, val, w, opts.gain_range)
         res = val - (tpl.gain[group] * value + tpl.bias[group])
         n_sources = tpl.n_sources
+        key_sample = None
         if n_sources > 1:  # source 1 is the first-frame appearance model, scored by its pixels' own weights
-            self._key_sample = (tpl, val, w, value)
+            key_sample = self._key_sample = (tpl, val, w, value)
             if opts.keyframe_weight != 1.0:
                 w = w * np.where(tpl.source == 1, opts.keyframe_weight, 1.0)
         if not sigmas:
@@ -1007,7 +1024,7 @@ class Tracker:
             hess[frozen, frozen] = 1.0
             grad[frozen] = 0.0
         part_cost = np.asarray(np.bincount(tpl.part, rho, n_parts), dtype=np.float64)
-        return _Evaluation(cost, hess, grad, stats, cam, part_cost)
+        return _Evaluation(cost, hess, grad, stats, cam, part_cost, key_sample)
 
     def _prior(self, motion: MotionModel, cam: Camera, frames: _Frames) -> NDArray[np.float64]:
         """Normal matrix of the step prior: pixel motion of each part's centre and ends, squared."""
