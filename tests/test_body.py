@@ -1,4 +1,5 @@
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from pintrack.body import Body
@@ -131,3 +132,17 @@ def test_part_normals_are_the_unit_gradients_of_each_ellipsoid(body):
         assert np.allclose(np.linalg.norm(normals, axis=1), 1.0)
         assert np.allclose(normals, grad / np.linalg.norm(grad, axis=1, keepdims=True), atol=1e-6)
         assert np.all(np.sum(normals * (points - part.centre), axis=1) > 0)
+
+
+def test_part_centres_are_where_the_joint_placements_put_each_ellipsoid_centre(body):
+    """At a random pose, each part's centre from the joint frames as data holds them is Pinocchio's placement
+    of the part's joint-frame centre, and what part_poses gives."""
+    rng = np.random.default_rng(3)
+    q = body.neutral()
+    q[7:] = rng.uniform(body.lower, body.upper)
+    data = body.model.createData()
+    pin.forwardKinematics(body.model, data, q)
+    centres = body.part_centres(data)
+    placed = np.array([data.oMi[p.joint_id].act(p.centre) for p in body.parts])
+    assert np.allclose(centres, placed, atol=1e-12)
+    assert np.array_equal(centres, body.part_poses(q, body.model.createData())[0])
