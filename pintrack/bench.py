@@ -102,6 +102,7 @@ class BenchRow:
         error_px: (T,) float64 the per-frame 2D error, for plots [px].
         peak_mb: peak traced memory of one run [MB] (nan when not measured).
         seed: the rendering's seed (textures, background, noise).
+        jitter: 0 for the initial pose as rendered, k > 0 for its k-th jittered copy (see :func:`jittered`).
     """
 
     sequence: str
@@ -120,6 +121,24 @@ class BenchRow:
     error_px: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
     peak_mb: float = float("nan")
     seed: int = 0
+    jitter: int = 0
+
+
+JITTER_RAD = 1e-9  # [rad] the spread of a jittered start (see jittered)
+
+
+def jittered(pose: Pose, k: int) -> Pose:
+    """The initial pose with Gaussian noise of :data:`JITTER_RAD` on each joint angle (k > 0; k = 0: as given).
+
+    A billionth of a radian moves no pixel: a figure that changes when the tracker starts from a jittered
+    copy owes that much to chance (the last bits of a sum, which differ between CPUs too), and the spread
+    over copies tells how much a single run's figure can be trusted.
+    """
+    if k == 0:
+        return pose
+    q = pose.q.copy()
+    q[7:] += JITTER_RAD * np.random.default_rng(k).standard_normal(len(q) - 7)
+    return Pose(q, pose.scale_px_per_m)
 
 
 def sequences(
@@ -161,13 +180,15 @@ def run_one(body: Body, motion: Motion, render: RenderOptions, method: str, repe
 
 def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tuple[str, ...] | list[str],
                 repeats: int = 3, condition: str = "all", peak_memory: bool = False,
-                settings: Mapping[str, Any] | None = None) -> list[BenchRow]:
+                settings: Mapping[str, Any] | None = None, jitters: int = 0) -> list[BenchRow]:
     """Track one rendered motion with each method, end to end: decoding the video file and tracking.
 
     The frames are rendered once into a lossless video file (rendering is not timed); each repeat of each
     method reads it back with :class:`VideoReader` and tracks it, as ``pintrack track`` does. With
     ``peak_memory``, one more untimed run per method is traced (tracemalloc, which sees numpy's buffers)
-    for its peak allocation. ``settings`` go to :func:`make_tracker`.
+    for its peak allocation. ``settings`` go to :func:`make_tracker`. With ``jitters`` = N, each method
+    also tracks the video once from each of N jittered initial poses (:func:`jittered`; untimed: their
+    rows carry the first run's frame rate).
     """
     import tempfile
 
@@ -192,6 +213,11 @@ def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tupl
             if peak_memory:
                 row = replace(row, peak_mb=_traced_peak_mb(method, body, motion, path, settings))
             rows.append(row)
+            start = Pose(motion.q[0], float(motion.scale[0]))
+            for k in range(1, jitters + 1):
+                result = list(make_tracker(method, body, jittered(start, k), settings).track(VideoReader(path)))
+                rows.append(replace(_score(body, motion, render, method, condition, result, times),
+                                    sequence=f"{motion.name}, jitter {k}", jitter=k))
     return rows
 
 
@@ -250,11 +276,11 @@ def seed_table(rows: list[BenchRow]) -> str:
     judged on many. Per group: the geometric mean of the renderings' medians, the arithmetic means of their
     mean and worst frames [px], and how many meet the core issue's bars (median <= 3 px, worst frame <= 10
     px, scaled by width / 320, and median 3D <= 80 mm); an "every sequence" row per condition, size and
-    method pools them all.
+    method pools them all. Runs from jittered starts (:func:`jittered`) count as renderings of their own.
     """
     groups: dict[tuple[str, str, str, str], list[BenchRow]] = {}
     for r in rows:
-        name = r.sequence.removesuffix(f", seed {r.seed}")
+        name = r.sequence.removesuffix(f", jitter {r.jitter}").removesuffix(f", seed {r.seed}")
         for seq in (name, "every sequence"):
             groups.setdefault((seq, r.condition, r.size, r.method), []).append(r)
     head = ("| sequence | condition | size | method | renderings | median 2D, geometric mean [px] | mean 2D [px] "

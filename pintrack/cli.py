@@ -244,6 +244,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         seeds = [int(v) for v in args.seeds.split(",")]
     except ValueError:
         raise PintrackError(f"seeds {args.seeds!r} must be comma-separated integers, e.g. 0,1,2") from None
+    if args.jitter < 0:
+        raise PintrackError(f"jitter {args.jitter} must be a count of runs, 0 or more")
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
         print(f"pintrack: note: mocap folder {str(mocap)!r} not found; procedural motion only", file=sys.stderr)
@@ -261,7 +263,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     motion = dataclasses.replace(motion, name=f"{motion.name}, seed {seed}")
                 render = dataclasses.replace(cond.render(w, h), seed=seed)
                 for row in run_methods(body, motion, render, methods, args.repeats, cond.name, args.peak_memory,
-                                       settings):
+                                       settings, args.jitter):
                     print(f"{row.sequence:>10} {row.condition:>16} {row.size:>7} {row.method:>18}: median "
                           f"{row.median_px:.2f} px, worst {row.worst_px:.2f} px, {row.median_mm:.1f} mm, "
                           f"lost {100 * row.lost_share:.0f} %, {row.fps:.1f} fps", file=sys.stderr, flush=True)
@@ -273,7 +275,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
         plot_errors(rows, Path(args.plots))
     text = table(rows)
-    if len(seeds) > 1:
+    if len(seeds) > 1 or args.jitter:
         text += "\n" + seed_table(rows)
     if args.out:
         Path(args.out).write_text(text)
@@ -450,6 +452,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--body", default=None, help=body_help)
     b.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=set_help + "; applies to the methods that run pintrack's tracker, not two-stage-dis or static")
+    b.add_argument("--jitter", type=int, default=0, metavar="N",
+                   help="also track each rendering from N copies of its initial pose jittered by 1e-9 rad (a "
+                        "figure that moves with that is chance), with a summary over the runs")
     b.add_argument("--seeds", default="0", help="comma-separated render seeds (textures, background, noise): "
                    "each sequence is rendered and tracked once per seed, to see how much a figure owes to one "
                    "rendering")

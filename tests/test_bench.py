@@ -66,3 +66,28 @@ def test_tracker_options_set_from_the_command_line_and_a_seed_summary(tmp_path, 
     capsys.readouterr()
     assert main([*args, "--set", "gain_range=2,3"]) == 2
     assert "gain_range (2.0, 3.0) must hold 1" in capsys.readouterr().err
+
+
+def test_a_jittered_start_moves_no_pixel_and_is_summarised_as_a_run(body, tmp_path, capsys):
+    import numpy as np
+
+    from pintrack.bench import JITTER_RAD, jittered
+    from pintrack.cli import main
+    from pintrack.pose import Pose
+
+    start = Pose(body.neutral(), 100.0)
+    assert jittered(start, 0) is start
+    one, two = jittered(start, 1), jittered(start, 2)
+    assert np.array_equal(one.q[:7], start.q[:7]) and one.scale_px_per_m == start.scale_px_per_m
+    assert 0 < np.max(np.abs(one.q - start.q)) < 10 * JITTER_RAD
+    assert not np.array_equal(one.q, two.q)
+    assert np.array_equal(jittered(start, 1).q, one.q)  # reproducible
+    out = tmp_path / "b.md"
+    assert main(["bench", "--frames", "6", "--repeats", "1", "--methods", "pintrack", "--sizes", "160x120",
+                 "--jitter", "2", "--out", str(out)]) == 0
+    text = out.read_text()
+    rows = [line.split(" | ")[0] for line in text.splitlines() if line.startswith("| taichi")]
+    assert rows[:3] == ["| taichi", "| taichi, jitter 1", "| taichi, jitter 2"]
+    assert "| taichi | all | 160x120 | pintrack | 3 |" in text  # the summary pools the three runs
+    assert main(["bench", "--jitter", "-1"]) == 2
+    assert "jitter -1 must be a count of runs" in capsys.readouterr().err
