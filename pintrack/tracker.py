@@ -11,14 +11,16 @@ Every step solves the damped, robustly weighted normal equations of all rows of 
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cache, cached_property
 from typing import Any, NamedTuple
 
 import cv2
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
+from threadpoolctl import ThreadpoolController
 
 from pintrack.body import Body
 from pintrack.camera import Camera
@@ -175,6 +177,11 @@ class TrackerOptions:
             At 0.3 it gained more over 90 frames and lost over 300 (the median higher on 13 of 24): a chain
             whose solution has turned its model away has often slipped, and the search is what brings it
             back (BENCHMARKS.md).
+        blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
+            after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
+            most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
+            the core issue's bench went from 17.0 / 9.7 / 14.3 / 12.6 to 27.3 / 13.7 / 19.2 / 15.1 frames
+            per second (Tai Chi / 131_01 / 131_02 / 131_03) with the same errors (BENCHMARKS.md).
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -213,6 +220,7 @@ class TrackerOptions:
     search: bool = True
     search_every: int = 5
     search_min_seen: float = 0.15
+    blas_threads: int = 1
 
     @classmethod
     def flow(cls) -> TrackerOptions:
@@ -302,7 +310,7 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "max_points": (1, np.inf), "damping": (0.0, np.inf), "min_facing": (-1.0, 1.0), "tolerance_px": (0.0, np.inf),
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
-    "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0),
+    "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0), "blas_threads": (0, np.inf),
 }
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 # the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
@@ -407,6 +415,17 @@ def _merged(tpls: list[_Template], n_parts: int) -> _Template:
 _Frames = NDArray[np.float64]
 """(P, 4, 3) each part's joint frame as a right factor of homogeneous points: ``[p, 1] @ F[k]`` is the
 camera-frame point [m] of joint-frame point p of part k (rows 0-2 the transposed rotation, row 3 the origin)."""
+
+
+@cache
+def _threadpools() -> ThreadpoolController:
+    """The thread pools of the native libraries loaded (numpy's BLAS among them), found once."""
+    return ThreadpoolController()
+
+
+def _blas_limit(threads: int) -> AbstractContextManager[object]:
+    """A context that runs the BLAS on at most ``threads`` threads (0: as it is), and restores it after."""
+    return _threadpools().limit(limits=threads, user_api="blas") if threads else nullcontext()
 
 
 def _joint_frames(body: Body, data: pin.Data) -> _Frames:
@@ -540,11 +559,15 @@ class Tracker:
             yield self.step(frame)
 
     def step(self, frame: NDArray[np.generic]) -> FrameResult:
-        """Track one more frame and return its result.
+        """Track one more frame and return its result (numpy's BLAS on ``options.blas_threads`` threads meanwhile).
 
         Raises:
             VideoError: the frame's size differs from the first frame's.
         """
+        with _blas_limit(self.options.blas_threads):
+            return self._step(frame)
+
+    def _step(self, frame: NDArray[np.generic]) -> FrameResult:
         arr = np.asarray(frame)
         size = (arr.shape[0], arr.shape[1])
         if self._size is None:

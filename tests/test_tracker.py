@@ -171,10 +171,39 @@ def test_a_limb_thrown_off_its_pixels_is_recalled_to_its_remembered_angles(body,
     assert lost[8:].min() > 5.0 * recalled[8:].max()
 
 
+def _blas_threads() -> list[int]:
+    from threadpoolctl import threadpool_info
+
+    return [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"]
+
+
+@pytest.mark.parametrize(("limit", "during"), [(1, 1), (0, 3)])
+def test_a_step_runs_the_blas_on_the_threads_asked_for_and_restores_them(body, monkeypatch, limit, during):
+    from threadpoolctl import threadpool_limits
+
+    m = taichi_motion(body, 2)
+    video = list(frames(body, m, RenderOptions()))
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(blas_threads=limit))
+    inner = tracker._step
+    seen: list[list[int]] = []
+
+    def spy(frame):
+        seen.append(_blas_threads())
+        return inner(frame)
+
+    monkeypatch.setattr(tracker, "_step", spy)
+    with threadpool_limits(limits=3, user_api="blas"):  # the caller's setting (0: left as it is)
+        for frame in video:
+            tracker.step(frame)
+        after = _blas_threads()
+    assert seen and all(t == [during] * len(t) for t in seen) and seen[0]
+    assert after == [3] * len(after)
+
+
 @pytest.mark.parametrize(("option", "value"), [("max_points", 0), ("margin", -1), ("min_facing", 1.5),
                                                ("damping", -1e-3), ("reparam_from_deg", 95.0), ("levels", -1),
                                                ("iterations", 0), ("fine_iterations", -1), ("search_every", 0),
-                                               ("search_min_seen", 1.5)])
+                                               ("search_min_seen", 1.5), ("blas_threads", -1)])
 def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
     with pytest.raises(InitError, match=f"tracker option {option}={value!r} must be within"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(**{option: value}))
