@@ -405,8 +405,11 @@ class RealRow:
 
 
 def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: Path | None = None,
-             settings: Mapping[str, Any] | None = None) -> RealRow:
+             settings: Mapping[str, Any] | None = None, jitter: int = 0) -> RealRow:
     """Initialise from the clip's frame-0 keypoints, track it with ``method``, score elbows and wrists.
+
+    With ``jitter`` = k > 0 the tracker starts from the k-th jittered copy of that pose (:func:`jittered`),
+    and the row's clip is labelled so.
 
     Raises:
         KeypointError: the keypoint file has no such clip, or the body has no keypoint map.
@@ -421,7 +424,7 @@ def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: P
     reader = VideoReader(video)
     size = (reader.width, reader.height)
     fit = fit_keypoints(body, kmap, track.frame(0), *size)
-    tracker = make_tracker(method, body, fit.pose, settings)
+    tracker = make_tracker(method, body, jittered(fit.pose, jitter), settings)
     t0 = time.perf_counter()
     results = list(tracker.track(reader))
     elapsed = time.perf_counter() - t0
@@ -436,7 +439,8 @@ def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: P
     err = shoulder_width_errors(proj, det, track.pixels[:n, ls], track.pixels[:n, rs])[1:]
     static = shoulder_width_errors(held, det, track.pixels[:n, ls], track.pixels[:n, rs])[1:]
     return RealRow(
-        clip=video.name, method=method, frames=len(results), init_rms_px=fit.rms_px, mean_sw=float(err.mean()),
+        clip=video.name + (f", jitter {jitter}" if jitter else ""), method=method, frames=len(results),
+        init_rms_px=fit.rms_px, mean_sw=float(err.mean()),
         within_03=float(np.mean(err <= 0.3)), static_mean_sw=float(static.mean()),
         per_point_sw=tuple(float(v) for v in err.mean(axis=0)), fps=len(results) / elapsed,
     )

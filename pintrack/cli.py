@@ -226,6 +226,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     body = Body.from_urdf(args.body)
     if settings:  # a value out of range is refused before anything is rendered
         Tracker(body, Pose(body.neutral(), 100.0), dataclasses.replace(TrackerOptions(), **settings))
+    if args.jitter < 0:
+        raise PintrackError(f"jitter {args.jitter} must be a count of runs, 0 or more")
     if args.video:
         return _bench_real(args, body, methods, settings)
     by_name = {c.name: c for c in CONDITIONS}
@@ -244,8 +246,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
         seeds = [int(v) for v in args.seeds.split(",")]
     except ValueError:
         raise PintrackError(f"seeds {args.seeds!r} must be comma-separated integers, e.g. 0,1,2") from None
-    if args.jitter < 0:
-        raise PintrackError(f"jitter {args.jitter} must be a count of runs, 0 or more")
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
         print(f"pintrack: note: mocap folder {str(mocap)!r} not found; procedural motion only", file=sys.stderr)
@@ -293,9 +293,9 @@ def _bench_real(args: argparse.Namespace, body: Body, methods: list[str], settin
     if not videos:
         raise VideoError(f"no .mkv or .mp4 videos in {str(folder)!r}")
     rows = []
-    for video in videos:
+    for video, jitter in itertools.product(videos, range(args.jitter + 1)):
         for method in methods:
-            row = run_real(body, video, keypoints, method, settings=settings)
+            row = run_real(body, video, keypoints, method, settings=settings, jitter=jitter)
             print(f"{row.clip:>10} {row.method:>18}: mean {row.mean_sw:.3f} SW, {100 * row.within_03:.1f} % within "
                   f"0.3 SW (held pose {row.static_mean_sw:.3f}), init {row.init_rms_px:.2f} px, {row.fps:.1f} fps",
                   file=sys.stderr)
@@ -453,8 +453,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=set_help + "; applies to the methods that run pintrack's tracker, not two-stage-dis or static")
     b.add_argument("--jitter", type=int, default=0, metavar="N",
-                   help="also track each rendering from N copies of its initial pose jittered by 1e-9 rad (a "
-                        "figure that moves with that is chance), with a summary over the runs")
+                   help="also track each rendering (or clip, with --video) from N copies of its initial pose "
+                        "jittered by 1e-9 rad (a figure that moves with that is chance)")
     b.add_argument("--seeds", default="0", help="comma-separated render seeds (textures, background, noise): "
                    "each sequence is rendered and tracked once per seed, to see how much a figure owes to one "
                    "rendering")

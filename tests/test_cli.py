@@ -203,3 +203,31 @@ def test_init_from_keypoints_then_track(sequence, tmp_path, body):
         proc = _run(*args)
         lines = proc.stderr.strip().splitlines()
         assert proc.returncode != 0 and len(lines) == 1 and message in lines[0], proc.stderr
+
+
+def test_a_real_clip_is_benched_again_from_jittered_starts(sequence, tmp_path, body):
+    """``bench --video`` scores a clip against its keypoints, here the truth's own, once from the pose
+    fitted to frame 0's and once more from a copy of it jittered by 1e-9 rad."""
+    import shutil
+
+    from pintrack.keypoints import MEDIAPIPE_33, read_keypoint_map
+
+    truth = read_result(sequence / "truth.npz")
+    kmap = read_keypoint_map(body)
+    every = []
+    for q, s in zip(truth["q"], truth["scale"], strict=True):
+        frame = [[0.0, 0.0, 0.0]] * 33
+        for name, p in zip(kmap.names, kmap.project(body, q, float(s), (320, 240)), strict=True):
+            if name in MEDIAPIPE_33:
+                frame[MEDIAPIPE_33.index(name)] = [float(p[0]), float(p[1]), 0.95]
+        every.append(frame)
+    clips = tmp_path / "clips"
+    clips.mkdir()
+    shutil.copy(sequence / "video.mkv", clips / "video.mkv")
+    (clips / "mediapipe_landmarks.json").write_text(json.dumps(
+        {"video.mkv": {"landmark_names": list(MEDIAPIPE_33), "width": 320, "height": 240, "frames": every}}))
+    out = tmp_path / "real.md"
+    assert main(["bench", "--video", str(clips), "--methods", "pintrack", "--jitter", "1", "--out", str(out)]) == 0
+    rows = [line.split(" | ") for line in out.read_text().splitlines() if line.startswith("| video.mkv")]
+    assert [r[0] for r in rows] == ["| video.mkv", "| video.mkv, jitter 1"]
+    assert all(float(r[4]) < 0.2 for r in rows)  # tracked near the truth from both starts [SW]
