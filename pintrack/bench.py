@@ -196,6 +196,7 @@ def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tupl
     from pintrack.viz.overlay import VideoWriter
 
     rows = []
+    start = Pose(motion.q[0], float(motion.scale[0]))
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "video.mkv"
         with VideoWriter(path, motion.fps, (render.width, render.height)) as writer:
@@ -205,7 +206,7 @@ def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tupl
             times: list[float] = []
             result: list = []
             for _ in range(repeats):
-                tracker = make_tracker(method, body, Pose(motion.q[0], float(motion.scale[0])), settings)
+                tracker = make_tracker(method, body, start, settings)
                 t0 = time.perf_counter()
                 result = list(tracker.track(VideoReader(path)))
                 times.append(time.perf_counter() - t0)
@@ -213,7 +214,6 @@ def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tupl
             if peak_memory:
                 row = replace(row, peak_mb=_traced_peak_mb(method, body, motion, path, settings))
             rows.append(row)
-            start = Pose(motion.q[0], float(motion.scale[0]))
             for k in range(1, jitters + 1):
                 result = list(make_tracker(method, body, jittered(start, k), settings).track(VideoReader(path)))
                 rows.append(replace(_score(body, motion, render, method, condition, result, times),

@@ -163,19 +163,25 @@ def test_ctrl_c_writes_the_frames_tracked_so_far_and_exits_130(tmp_path):
     assert 0 < len(res["q"]) < 150 and bool(res["partial"]) and "interrupted" in err
 
 
-def test_init_from_keypoints_then_track(sequence, tmp_path, body):
+def _truth_landmarks(body, truth, n_frames: int) -> dict:
+    """A MediaPipe landmark file's clip of the sequence's video: the truth's first frames projected."""
     from pintrack.keypoints import MEDIAPIPE_33, read_keypoint_map
 
-    truth = read_result(sequence / "truth.npz")
     kmap = read_keypoint_map(body)
-    uv = kmap.project(body, truth["q"][0], float(truth["scale"][0]), (320, 240))
-    frame = [[0.0, 0.0, 0.0]] * 33
-    for name, p in zip(kmap.names, uv, strict=True):
-        if name in MEDIAPIPE_33:
-            frame[MEDIAPIPE_33.index(name)] = [float(p[0]), float(p[1]), 0.95]
+    every = []
+    for q, s in zip(truth["q"][:n_frames], truth["scale"][:n_frames], strict=True):
+        frame = [[0.0, 0.0, 0.0]] * 33
+        for name, p in zip(kmap.names, kmap.project(body, q, float(s), (320, 240)), strict=True):
+            if name in MEDIAPIPE_33:
+                frame[MEDIAPIPE_33.index(name)] = [float(p[0]), float(p[1]), 0.95]
+        every.append(frame)
+    return {"video.mkv": {"landmark_names": list(MEDIAPIPE_33), "width": 320, "height": 240, "frames": every}}
+
+
+def test_init_from_keypoints_then_track(sequence, tmp_path, body):
+    truth = read_result(sequence / "truth.npz")
     kp = tmp_path / "kp.json"
-    kp.write_text(json.dumps({"video.mkv": {"landmark_names": list(MEDIAPIPE_33), "width": 320, "height": 240,
-                                            "frames": [frame]}}))
+    kp.write_text(json.dumps(_truth_landmarks(body, truth, 1)))
     init = tmp_path / "init.json"
     proc = _run("init", str(sequence / "video.mkv"), "--keypoints", str(kp), "--out", str(init))
     assert proc.returncode == 0, proc.stderr
@@ -210,22 +216,11 @@ def test_a_real_clip_is_benched_again_from_jittered_starts(sequence, tmp_path, b
     fitted to frame 0's and once more from a copy of it jittered by 1e-9 rad."""
     import shutil
 
-    from pintrack.keypoints import MEDIAPIPE_33, read_keypoint_map
-
     truth = read_result(sequence / "truth.npz")
-    kmap = read_keypoint_map(body)
-    every = []
-    for q, s in zip(truth["q"], truth["scale"], strict=True):
-        frame = [[0.0, 0.0, 0.0]] * 33
-        for name, p in zip(kmap.names, kmap.project(body, q, float(s), (320, 240)), strict=True):
-            if name in MEDIAPIPE_33:
-                frame[MEDIAPIPE_33.index(name)] = [float(p[0]), float(p[1]), 0.95]
-        every.append(frame)
     clips = tmp_path / "clips"
     clips.mkdir()
     shutil.copy(sequence / "video.mkv", clips / "video.mkv")
-    (clips / "mediapipe_landmarks.json").write_text(json.dumps(
-        {"video.mkv": {"landmark_names": list(MEDIAPIPE_33), "width": 320, "height": 240, "frames": every}}))
+    (clips / "mediapipe_landmarks.json").write_text(json.dumps(_truth_landmarks(body, truth, len(truth["q"]))))
     out = tmp_path / "real.md"
     assert main(["bench", "--video", str(clips), "--methods", "pintrack", "--jitter", "1", "--out", str(out)]) == 0
     rows = [line.split(" | ") for line in out.read_text().splitlines() if line.startswith("| video.mkv")]
