@@ -14,6 +14,8 @@ from numpy.typing import NDArray
 from pintrack.baselines import FlowFitTracker, StaticTracker
 from pintrack.body import Body
 from pintrack.errors import NameNotFoundError
+from pintrack.keypoint_fit import KeypointFit
+from pintrack.keypoints import KeypointMap, KeypointTrack
 from pintrack.metrics import frame_errors
 from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
@@ -404,29 +406,57 @@ class RealRow:
     fps: float
 
 
-def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: Path | None = None,
-             settings: Mapping[str, Any] | None = None, jitter: int = 0) -> RealRow:
-    """Initialise from the clip's frame-0 keypoints, track it with ``method``, score elbows and wrists.
+@dataclass(frozen=True)
+class RealClip:
+    """A real clip ready to be tracked: its detected landmarks and the initial pose fitted to frame 0's.
 
-    With ``jitter`` = k > 0 the tracker starts from the k-th jittered copy of that pose (:func:`jittered`),
-    and the row's clip is labelled so.
+    Attributes:
+        video: the clip's file.
+        kmap: how the body's points map to the landmarks.
+        track: the clip's landmarks on every frame.
+        size: (width, height) of the frames [px].
+        fit: the frame-0 fit (its pose is where every run starts).
+    """
+
+    video: Path
+    kmap: KeypointMap
+    track: KeypointTrack
+    size: tuple[int, int]
+    fit: KeypointFit
+
+
+def real_clip(body: Body, video: Path, keypoints: Path, kmap_path: Path | None = None) -> RealClip:
+    """Read a clip's landmarks and fit the initial pose to frame 0's, once for every method and start.
 
     Raises:
         KeypointError: the keypoint file has no such clip, or the body has no keypoint map.
+        VideoError: the clip cannot be read.
     """
     from pintrack.io import VideoReader
     from pintrack.keypoint_fit import fit_keypoints
     from pintrack.keypoints import read_keypoint_map, read_keypoints
-    from pintrack.metrics import shoulder_width_errors
 
     kmap = read_keypoint_map(body, kmap_path)
     track = read_keypoints(keypoints, video.name)
-    reader = VideoReader(video)
+    reader = VideoReader(video)  # opened for its size (and to fail here on an unreadable clip), read by each run
     size = (reader.width, reader.height)
-    fit = fit_keypoints(body, kmap, track.frame(0), *size)
+    return RealClip(video, kmap, track, size, fit_keypoints(body, kmap, track.frame(0), *size))
+
+
+def run_real(body: Body, clip: RealClip, method: str, settings: Mapping[str, Any] | None = None,
+             jitter: int = 0) -> RealRow:
+    """Track ``clip`` with ``method`` from its fitted initial pose, and score the elbows and wrists.
+
+    With ``jitter`` = k > 0 the tracker starts from the k-th jittered copy of that pose (:func:`jittered`),
+    and the row's clip is labelled so.
+    """
+    from pintrack.io import VideoReader
+    from pintrack.metrics import shoulder_width_errors
+
+    kmap, track, size, fit = clip.kmap, clip.track, clip.size, clip.fit
     tracker = make_tracker(method, body, jittered(fit.pose, jitter), settings)
     t0 = time.perf_counter()
-    results = list(tracker.track(reader))
+    results = list(tracker.track(VideoReader(clip.video)))
     elapsed = time.perf_counter() - t0
     n = min(len(results), len(track))
     idx = [track.names.index(p) for p in REAL_POINTS]
@@ -439,7 +469,7 @@ def run_real(body: Body, video: Path, keypoints: Path, method: str, kmap_path: P
     err = shoulder_width_errors(proj, det, track.pixels[:n, ls], track.pixels[:n, rs])[1:]
     static = shoulder_width_errors(held, det, track.pixels[:n, ls], track.pixels[:n, rs])[1:]
     return RealRow(
-        clip=video.name + (f", jitter {jitter}" if jitter else ""), method=method, frames=len(results),
+        clip=clip.video.name + (f", jitter {jitter}" if jitter else ""), method=method, frames=len(results),
         init_rms_px=fit.rms_px, mean_sw=float(err.mean()),
         within_03=float(np.mean(err <= 0.3)), static_mean_sw=float(static.mean()),
         per_point_sw=tuple(float(v) for v in err.mean(axis=0)), fps=len(results) / elapsed,

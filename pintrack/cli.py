@@ -284,7 +284,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _bench_real(args: argparse.Namespace, body: Body, methods: list[str], settings: dict[str, Any]) -> int:
-    from pintrack.bench import real_table, run_real
+    from pintrack.bench import real_clip, real_table, run_real
     from pintrack.errors import VideoError
 
     folder = Path(args.video)
@@ -293,9 +293,10 @@ def _bench_real(args: argparse.Namespace, body: Body, methods: list[str], settin
     if not videos:
         raise VideoError(f"no .mkv or .mp4 videos in {str(folder)!r}")
     rows = []
-    for video, jitter in itertools.product(videos, range(args.jitter + 1)):
-        for method in methods:
-            row = run_real(body, video, keypoints, method, settings=settings, jitter=jitter)
+    for video in videos:
+        clip = real_clip(body, video, keypoints)
+        for jitter, method in itertools.product(range(args.jitter + 1), methods):
+            row = run_real(body, clip, method, settings=settings, jitter=jitter)
             print(f"{row.clip:>10} {row.method:>18}: mean {row.mean_sw:.3f} SW, {100 * row.within_03:.1f} % within "
                   f"0.3 SW (held pose {row.static_mean_sw:.3f}), init {row.init_rms_px:.2f} px, {row.fps:.1f} fps",
                   file=sys.stderr)
