@@ -449,14 +449,18 @@ def run_real(body: Body, clip: RealClip, method: str, settings: Mapping[str, Any
 
     With ``jitter`` = k > 0 the tracker starts from the k-th jittered copy of that pose (:func:`jittered`),
     and the row's clip is labelled so.
+
+    Raises:
+        VideoError: the clip cannot be read.
     """
     from pintrack.io import VideoReader
     from pintrack.metrics import shoulder_width_errors
 
     kmap, track, size, fit = clip.kmap, clip.track, clip.size, clip.fit
     tracker = make_tracker(method, body, jittered(fit.pose, jitter), settings)
+    reader = VideoReader(clip.video)
     t0 = time.perf_counter()
-    results = list(tracker.track(VideoReader(clip.video)))
+    results = list(tracker.track(reader))
     elapsed = time.perf_counter() - t0
     n = min(len(results), len(track))
     idx = [track.names.index(p) for p in REAL_POINTS]
