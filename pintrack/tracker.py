@@ -113,7 +113,12 @@ class TrackerOptions:
             ahead of it. On 20 seeded 90-frame renderings ``("velocity",)`` cut the geometric mean of the
             median errors from 4.58 to 3.79 px; adding ``"flow"`` gave 3.85, no better, for a dense flow per
             restart (BENCHMARKS.md). Under ``flow_init`` the ``"flow"`` start is the frame's own start, so it
-            is not solved again.
+            is not solved again. ``"plain-flow"`` is the same dense flow fitted by plain least squares, without
+            the robust weights that drop a fast hand as an outlier of the torso's motion (the two-stage
+            baseline's fit; the flow is computed once a frame for both). With ``flow`` options on the real
+            clips (book / sister / walk, three starts each) the mean error went 0.302-0.304 / 0.206-0.237 /
+            0.127-0.130 -> 0.287-0.296 / 0.207-0.234 / 0.112-0.119 shoulder widths, at about 15 % less speed;
+            not in the preset, as the gain is smaller than these clips' swing between settings.
         restart_drop: the fall in confidence from the last frame that sets off the restarts. At 0, any fall
             does: more accurate and much slower. On 96 seeded 90-frame renderings the geometric mean of the
             median errors went 2.42 -> 2.32 px against 0.01 (lower on 56, higher on 34), and on 96 more that
@@ -317,7 +322,7 @@ _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offs
 # the tracker, whose solve refines what the search finds, 60 / 60 / 4 did as well as 100 / all / 6 at a
 # fifth of the cost (BENCHMARKS.md); on its own the larger budget finds a swung arm more often
 _SEARCH_POINTS, _SEARCH_SAMPLES, _SEARCH_KEEP = 60, 60, 4
-RESTARTS = ("flow", "velocity")  # the starting poses TrackerOptions.restarts may name
+RESTARTS = ("flow", "plain-flow", "velocity")  # the starting poses TrackerOptions.restarts may name
 RECALL_TRIGGERS = ("background", "model")  # what TrackerOptions.recall_trigger may name
 # the option sets `pintrack track --method` names, for the command line and the benchmark alike
 PRESETS = {"pintrack": TrackerOptions, "fast": TrackerOptions.fast, "flow": TrackerOptions.flow,
@@ -534,6 +539,7 @@ class Tracker:
         self._index = -1
         self._prev_grey: NDArray[np.uint8] | None = None
         self._dis: Any = None  # cv2.DISOpticalFlow, made on first use
+        self._flow: NDArray[np.float32] | None = None  # this frame's DIS flow, once computed
         # the first-frame model's last samples: template, frame brightness, weights, relit brightness
         self._key_sample: _KeySample | None = None
         self._rng = np.random.default_rng(0)
@@ -592,6 +598,7 @@ class Tracker:
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
         pose = self.pose
         prev_grey, self._prev_grey = self._prev_grey, grey
+        self._flow = None
         if opts.flow_init and grey is not None and prev_grey is not None:
             pose = self._flow_prediction(prev_grey, grey, pose)
         self._key_sample = None
@@ -616,6 +623,8 @@ class Tracker:
                 starts.append(self._extrapolated(self._prev_pose, self.pose))
             if "flow" in opts.restarts and not opts.flow_init and grey is not None and prev_grey is not None:
                 starts.append(self._flow_prediction(prev_grey, grey, self.pose))
+            if "plain-flow" in opts.restarts and grey is not None and prev_grey is not None:
+                starts.append(self._flow_prediction(prev_grey, grey, self.pose, reweight=1))
             if starts:
                 pose, stats = self._restart(pyr, tpls, (pose, stats), starts)
                 confidence, parts = self._confidence()
@@ -798,7 +807,7 @@ class Tracker:
         q = pin.integrate(model, last.q, pin.difference(model, before.q, last.q))
         return Pose(self.body.clip(q), last.scale_px_per_m**2 / before.scale_px_per_m)
 
-    def _flow_prediction(self, prev: NDArray[np.uint8], grey: NDArray[np.uint8], pose: Pose) -> Pose:
+    def _flow_prediction(self, prev: NDArray[np.uint8], grey: NDArray[np.uint8], pose: Pose, reweight: int = 3) -> Pose:
         """The pose moved by the articulated motion that best explains dense optical flow (DIS) at its pixels.
 
         DIS searches patches coarse to fine over many levels, so it follows motions of tens of pixels per
@@ -808,10 +817,11 @@ class Tracker:
         """
         if self._dis is None:
             self._dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM)  # type: ignore[attr-defined]
-        flow = self._dis.calc(prev, grey, None)
+        if self._flow is None:  # one dense flow a frame, however many fits of it
+            self._flow = self._dis.calc(prev, grey, None)
         opts = self.options
-        step = flow_step(self.body, self._data, pose.q, self._camera(0, pose), self._raster(0, pose), flow,
-                         self._rng, opts.max_points, 3, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
+        step = flow_step(self.body, self._data, pose.q, self._camera(0, pose), self._raster(0, pose), self._flow,
+                         self._rng, opts.max_points, reweight, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
         if step is None:
             return pose
         return apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso, opts.reparam_from_deg)

@@ -1,3 +1,6 @@
+from dataclasses import replace
+
+import cv2
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -125,6 +128,35 @@ def test_a_fast_limb_is_caught_by_the_restart_from_its_velocity(body, restarts):
     assert stuck.px[-1] > 1.5 * err.px[-1]
 
 
+def test_the_plain_flow_restart_fits_the_frames_one_dense_flow_without_weights(body, monkeypatch):
+    """Restarted on every frame, the flow preset with the ``plain-flow`` start computes one DIS flow a frame
+    and fits it twice: robustly for the frame's start, by plain least squares for the restart. It tracks a
+    short sequence as the flow preset does."""
+    import pintrack.tracker as tracker_module
+
+    reweights: list[int] = []
+    fit = tracker_module.flow_step
+    monkeypatch.setattr(tracker_module, "flow_step", lambda *a: reweights.append(a[8]) or fit(*a))
+    flows: list[int] = []
+    create = cv2.DISOpticalFlow_create
+
+    class Counted:
+        def __init__(self, dis):
+            self.dis = dis
+
+        def calc(self, *args):
+            flows.append(1)
+            return self.dis.calc(*args)
+
+    monkeypatch.setattr(cv2, "DISOpticalFlow_create", lambda preset: Counted(create(preset)))
+    m = taichi_motion(body, 10)
+    options = replace(TrackerOptions.flow(), restarts=("velocity", "plain-flow"), restart_drop=-2.0)
+    _, err = _track(body, m, RenderOptions(), options)
+    # no restart on the first tracked frame: there is no velocity yet, and the restarts run together
+    assert len(flows) == 9 and reweights == [3] + [3, 1] * 8
+    assert np.median(err.px) < 2.0 and err.px.max() < 4.0
+
+
 def test_a_restart_takes_each_limb_from_the_solution_that_fits_it(body, monkeypatch):
     """The plain solve keeps the still right arm but loses the kicking knee; the restart's start is
     scripted to have the knee right and the right arm 25 degrees off. Each solution is wrong in one limb,
@@ -220,7 +252,7 @@ def test_an_unknown_recall_trigger_is_refused_with_the_valid_ones(body):
 
 
 def test_an_unknown_restart_is_refused_with_the_valid_ones(body):
-    with pytest.raises(NameNotFoundError, match=r"restart 'velocty' not in \[flow, velocity\]"):
+    with pytest.raises(NameNotFoundError, match=r"restart 'velocty' not in \[flow, plain-flow, velocity\]"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(restarts=("velocty",)))
 
 
