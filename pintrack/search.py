@@ -211,6 +211,100 @@ def appearance_scores(kin: ChainKinematics, model: PartModel, parent: NDArray[np
     return score / max(total, 1e-9)
 
 
+@dataclass(frozen=True)
+class ChainShapes:
+    """The ellipsoids of a chain's parts, in the frames of the joints that carry them.
+
+    Attributes:
+        joint: (K,) int index into the chain's joints of the joint carrying each part.
+        centre: (K, 3) float64 ellipsoid centres in their joint's frame [m].
+        rotation: (K, 3, 3) float64 ellipsoid axes (columns) in their joint's frame.
+        semi_axes: (K, 3) float64 semi-axes [m].
+    """
+
+    joint: NDArray[np.intp]
+    centre: NDArray[np.float64]
+    rotation: NDArray[np.float64]
+    semi_axes: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, body: Body, chain: Chain, kin: ChainKinematics) -> ChainShapes:
+        """The shapes of ``chain``'s parts of ``body``, numbered as ``kin``'s joints."""
+        joint_of = {int(j): i for i, j in enumerate(kin.joints)}
+        parts = [body.parts[k] for k in sorted(chain.parts)]
+        return cls(np.array([joint_of[p.joint_id] for p in parts], dtype=np.intp), np.array([p.centre for p in parts]),
+                   np.array([p.rotation for p in parts]), np.array([p.semi_axes for p in parts]))
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """What the search weighs against the frame's foreground besides the parts' appearance.
+
+    Attributes:
+        shapes: the chain's parts' ellipsoids.
+        evidence: (H, W) float32 evidence in [-1, 1] that each pixel is foreground
+            (:meth:`pintrack.background.BackgroundMosaic.foreground`), zeroed where the rest of the body
+            stands (the chain may lie there or not, the foreground says nothing about which).
+        weight: the weight of the coverage score beside the appearance score.
+    """
+
+    shapes: ChainShapes
+    evidence: NDArray[np.float32]
+    weight: float
+
+
+# points spread evenly over the unit disc (a sunflower), each standing for an equal share of its area
+_DISC_N = 24
+_DISC = np.sqrt((np.arange(_DISC_N) + 0.5) / _DISC_N)[:, None] * np.stack(
+    [np.cos(np.arange(_DISC_N) * 2.39996), np.sin(np.arange(_DISC_N) * 2.39996)], axis=1)
+
+
+def coverage_scores(kin: ChainKinematics, coverage: Coverage, parent: NDArray[np.float64],
+                    angles: NDArray[np.float64], cam: Camera, upto: int | None = None) -> NDArray[np.float64]:
+    """How much foreground each sample of the chain's angles covers with its parts' silhouettes.
+
+    Each part's silhouette (the ellipse its ellipsoid projects to) is sampled at points spread evenly over
+    it; their mean evidence times the ellipse's area is its score [px]. The chain's score is the sum over
+    its parts divided by their largest possible area, so it lies in [-1, 1]: a limb placed on foreground
+    no other part claims scores up to 1, one on background down to -1, one on the torso 0. Overlaps of
+    the chain's own parts count twice.
+
+    Args:
+        kin: the chain's kinematics.
+        coverage: the chain's shapes and the frame's evidence.
+        parent: (4, 4) float64 camera-frame placement of the joint the chain hangs from [m].
+        angles: (H, J) float64 samples of the chain's angles [rad].
+        cam: the camera of the evidence's level.
+        upto: only the parts carried by the chain's joints up to this index (None: all).
+
+    Returns:
+        (H,) float64 scores in [-1, 1].
+    """
+    sh = coverage.shapes
+    sel = np.flatnonzero(sh.joint <= (upto if upto is not None else len(kin.joints)))
+    frames = kin.frames(parent, angles)[:, sh.joint[sel]]  # (H, K, 4, 4)
+    s = cam.scale_px_per_m
+    centre = np.einsum("hkij,kj->hki", frames[..., :3, :3], sh.centre[sel]) + frames[..., :3, 3]
+    axes = frames[..., :3, :3] @ sh.rotation[sel]  # (H, K, 3, 3) the ellipsoid axes in the camera frame
+    a2 = sh.semi_axes[sel] ** 2
+    cov = np.einsum("hkia,ka,hkja->hkij", axes[..., :2, :], a2, axes[..., :2, :]) * s**2  # (H, K, 2, 2) [px^2]
+    # the ellipse is {c + L u : |u| <= 1} with L L^T = cov (Cholesky, closed form for 2x2)
+    l00 = np.sqrt(np.maximum(cov[..., 0, 0], 1e-12))
+    l10 = cov[..., 1, 0] / l00
+    l11 = np.sqrt(np.maximum(cov[..., 1, 1] - l10**2, 0.0))
+    uv = cam.project(centre)  # (H, K, 2)
+    x = uv[..., None, 0] + l00[..., None] * _DISC[:, 0]
+    y = uv[..., None, 1] + l10[..., None] * _DISC[:, 0] + l11[..., None] * _DISC[:, 1]
+    ev = coverage.evidence
+    h, w = ev.shape
+    col, row = np.floor(x).astype(np.intp), np.floor(y).astype(np.intp)
+    inside = (col >= 0) & (col < w) & (row >= 0) & (row < h)
+    value = np.where(inside, ev[np.clip(row, 0, h - 1), np.clip(col, 0, w - 1)], 0.0)
+    area = np.pi * l00 * l11  # (H, K) [px^2]
+    largest = np.pi * s**2 * np.sort(a2, axis=1)[:, 1:].prod(axis=1) ** 0.5  # (K,) face-on area [px^2]
+    return np.asarray((area * value.mean(axis=-1)).sum(axis=1) / max(float(largest.sum()), 1e-9), dtype=np.float64)
+
+
 def _subset(model: PartModel, keep: NDArray[np.bool_]) -> PartModel:
     """The points ``keep`` (N,) of ``model``, their parts renumbered 0..K-1."""
     part = model.part[keep]
@@ -239,7 +333,8 @@ def _distinct(pool: NDArray[np.float64], scores: NDArray[np.float64], joints: ND
 def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.float64],
                   centres: NDArray[np.float64], img: Level, cam: Camera, min_facing: float,
                   light: NDArray[np.float64], rng: np.random.Generator, samples: int = 100,
-                  rounds: tuple[float, ...] = (0.5, 0.2, 0.08), keep: int = 6) -> tuple[NDArray[np.float64], float]:
+                  rounds: tuple[float, ...] = (0.5, 0.2, 0.08), keep: int = 6,
+                  coverage: Coverage | None = None) -> tuple[NDArray[np.float64], float]:
     """The chain's angles whose parts' appearance best fits the frame, searched part by part, coarse to fine.
 
     A chain's parts hang from it one after another (upper arm, forearm, hand), and a part's place depends
@@ -265,6 +360,8 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
         samples: samples per seed and round.
         rounds: the spread of each round [rad].
         keep: how many of the best seed the next round.
+        coverage: if given, each sample's score adds its :func:`coverage_scores` times ``coverage.weight``
+            (of the parts carried so far).
 
     Returns:
         (J,) float64 the best angles [rad] and their score over all the chain's parts.
@@ -277,7 +374,13 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
         sub = _subset(model, model.joint <= carrier)
         new = np.zeros(n, dtype=bool)
         new[first:carrier + 1] = True
-        scores = appearance_scores(kin, sub, parent, pool, img, cam, min_facing, light)
+        def score(angles: NDArray[np.float64], sub: PartModel = sub, upto: int = int(carrier)) -> NDArray[np.float64]:
+            out = appearance_scores(kin, sub, parent, angles, img, cam, min_facing, light)
+            if coverage is not None and coverage.weight:
+                out = out + coverage.weight * coverage_scores(kin, coverage, parent, angles, cam, upto)
+            return out
+
+        scores = score(pool)
         for r, spread in enumerate(rounds):
             top = _distinct(pool, scores, new, 0.5 * spread, keep)
             best = pool[top]
@@ -291,8 +394,7 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
                 drawn.append(uniform)
             batch = np.clip(np.concatenate(drawn), lo, hi)
             pool = np.concatenate([best, batch])
-            scores = np.concatenate([scores[top],
-                                     appearance_scores(kin, sub, parent, batch, img, cam, min_facing, light)])
+            scores = np.concatenate([scores[top], score(batch)])
         first = carrier + 1
     k = int(np.argmax(scores))
     return pool[k], float(scores[k])

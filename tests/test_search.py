@@ -145,3 +145,40 @@ def test_a_limb_that_shows_too_little_of_its_model_is_not_searched_for(body):
     assert not np.allclose(anyway._searched(img, facing_away, [c]).q[idx], facing_away.q[idx])
     facing = Pose(motion.q[0], float(motion.scale[0]))
     assert not np.allclose(tracker._searched(img, facing, [c]).q[idx], facing.q[idx])
+
+
+def test_a_limbs_coverage_counts_the_evidence_under_its_silhouette(body):
+    """With evidence +1 on every pixel, a chain's coverage is its parts' silhouette areas (each part
+    rasterised alone) over their face-on areas; with the evidence +1 on exactly the pixels of the chain at
+    some angles and -1 elsewhere, those angles score highest among others drawn within the limits."""
+    from pintrack.camera import Camera
+    from pintrack.raster import rasterize
+    from pintrack.search import ChainShapes, Coverage, coverage_scores
+
+    rng = np.random.default_rng(5)
+    q = taichi_motion(body, 1).q[0]
+    cam = Camera(320, 240, 100.0)
+    data = body.model.createData()
+    pin.forwardKinematics(body.model, data, q)
+    for chain in body.chains:
+        kin = ChainKinematics.of(body, chain)
+        shapes = ChainShapes.of(body, chain, kin)
+        parent = data.oMi[kin.parent].homogeneous
+        idx = list(chain.q_index)
+        angles = np.concatenate([q[idx][None], rng.uniform(kin.lower, kin.upper, (30, len(idx)))])
+        everywhere = Coverage(shapes, np.ones((240, 320), np.float32), 1.0)
+        got = coverage_scores(kin, everywhere, parent, angles[:3], cam)
+        for h in range(3):
+            qq = q.copy()
+            qq[idx] = angles[h]
+            centres, rots = body.part_poses(qq)
+            pixels = sum(int(np.sum(rasterize(cam, centres[[k]], rots[[k]], shapes.semi_axes[[i]]).part_id == 0))
+                         for i, k in enumerate(sorted(chain.parts)))
+            face_on = sum(np.pi * cam.scale_px_per_m**2 * np.prod(np.sort(a)[1:]) for a in shapes.semi_axes)
+            assert abs(got[h] - pixels / face_on) < 0.05 * pixels / face_on + 0.01
+        centres, rots = body.part_poses(q)
+        own = sorted(chain.parts)
+        on_chain = rasterize(cam, centres[own], rots[own], shapes.semi_axes).part_id >= 0
+        exact = Coverage(shapes, np.where(on_chain, 1.0, -1.0).astype(np.float32), 1.0)
+        scores = coverage_scores(kin, exact, parent, angles, cam)
+        assert scores[0] > 0.5 * got[0] and scores[0] >= scores[1:].max()
