@@ -22,6 +22,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 from threadpoolctl import ThreadpoolController
 
+from pintrack.background import BackgroundMosaic
 from pintrack.body import Body
 from pintrack.camera import Camera
 from pintrack.constraints import MotionModel, motion_model, normal_equations, pixel_flow
@@ -31,7 +32,7 @@ from pintrack.image import Level, pyramid
 from pintrack.lighting import light_step, relit
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
-from pintrack.search import ChainKinematics, PartModel, search_angles, seen_share
+from pintrack.search import ChainKinematics, ChainShapes, Coverage, PartModel, search_angles, seen_share
 
 
 @dataclass(frozen=True)
@@ -182,6 +183,21 @@ class TrackerOptions:
             At 0.3 it gained more over 90 frames and lost over 300 (the median higher on 13 of 24): a chain
             whose solution has turned its model away has often slipped, and the search is what brings it
             back (BENCHMARKS.md).
+        search_coverage: the weight, in the search, of the foreground a sample of a lost chain covers
+            (:func:`pintrack.search.coverage_scores`) beside its appearance score (0: off). The foreground is
+            the frame's departure from a mosaic of the background gathered from the frames before
+            (:class:`pintrack.background.BackgroundMosaic`), kept while ``recall_trigger`` is "background" (it
+            needs the background's motion). The first-frame model alone cannot tell a limb on its pixels from
+            one on the background or the torso where the model is small or seen from one side; at 14 of the 15
+            searches on the core issue's 131_01 rendering (without this option) the true angles covered less
+            background and left less foreground bare than both the solution and the search's pick did. On 96
+            seeded 90-frame renderings (seeds 0-15 of Tai Chi, the three CMU clips, the Xsens and the stocky
+            bodies) the geometric mean of the median errors / mean error / mean worst frame went 1.61 / 2.79 /
+            9.46 -> 1.51 / 2.47 / 8.31 px (56 renderings meeting the core issue's bars against 49; the median
+            lower on 48, higher on 30); on the held-out seeds 16-28 of Tai Chi and the CMU clips (52), 1.93 /
+            3.34 / 11.78 -> 1.79 / 3.01 / 10.17 (19 meeting against 21; lower on 28, higher on 16). Weights 0.5
+            and 2 did no better than 1 on seeds 0-7, nor did the mean evidence under the silhouette instead of
+            its sum (BENCHMARKS.md).
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
@@ -225,6 +241,7 @@ class TrackerOptions:
     search: bool = True
     search_every: int = 5
     search_min_seen: float = 0.15
+    search_coverage: float = 1.0
     blas_threads: int = 1
 
     @classmethod
@@ -315,7 +332,8 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "max_points": (1, np.inf), "damping": (0.0, np.inf), "min_facing": (-1.0, 1.0), "tolerance_px": (0.0, np.inf),
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
-    "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0), "blas_threads": (0, np.inf),
+    "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0),
+    "search_coverage": (0.0, np.inf), "blas_threads": (0, np.inf),
 }
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 # the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
@@ -532,6 +550,7 @@ class Tracker:
         self._prev2: list[Level] | None = None  # the pyramid before the last (the background test)
         self._bg_shift: NDArray[np.float64] | None = None  # (2,) the background's motion from it to the last [px]
         self._bg_share = np.zeros(len(body.parts))  # (P,) share of each part's last-frame pixels the background owns
+        self._mosaic: BackgroundMosaic | None = None  # the background seen so far (search_coverage), made on first use
         self._prev_pose: Pose | None = None  # the pose of the frame before the last
         self._last_confidence = 1.0
         self._keys: list[_Template] | None = None
@@ -615,6 +634,10 @@ class Tracker:
         tpls.reverse()
         # ras is the last frame's raster at full resolution: the background's motion is sought outside it
         bg_shift = self._background_shift(self._prev[0], pyr[0], ras.part_id < 0) if watch_background else None
+        if watch_background and opts.search and opts.search_coverage > 0:
+            if self._mosaic is None:
+                self._mosaic = BackgroundMosaic(size)
+            self._mosaic.add(self._prev[0].stack[:, :, 0], ras.part_id < 0, bg_shift)
         pose, stats = self._solve(pyr, tpls, pose)
         confidence, parts = self._confidence()
         if opts.restarts and self._prev_pose is not None and confidence < self._last_confidence - opts.restart_drop:
@@ -759,6 +782,7 @@ class Tracker:
         assert self._keys is not None
         cam = self._camera(0, pose)
         q = pose.q.copy()
+        foreground = None if self._mosaic is None else self._mosaic.foreground(img.stack[:, :, 0])
         for c in chains:
             chain, kin = body.chains[c], self._kinematics[c]
             model = self._part_models.get(c)
@@ -773,9 +797,22 @@ class Tracker:
             if shown < self.options.search_min_seen:
                 continue
             centres = np.array([q[idx]] + ([self._memory[c]] if self._memory[c] is not None else []))
+            coverage = None
+            if foreground is not None:
+                coverage = Coverage(ChainShapes.of(body, chain, kin), self._unclaimed(foreground, q, chain.parts, cam),
+                                    self.options.search_coverage)
             q[idx], _ = search_angles(kin, model, parent, centres, img, cam, self.options.min_facing,
-                                      self._light, self._rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP)
+                                      self._light, self._rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP,
+                                      coverage=coverage)
         return Pose(q, pose.scale_px_per_m)
+
+    def _unclaimed(self, foreground: NDArray[np.float32], q: NDArray[np.float64], parts: tuple[int, ...],
+                   cam: Camera) -> NDArray[np.float32]:
+        """``foreground`` (H, W) with the pixels of every part but ``parts`` at ``q`` zeroed (they are claimed)."""
+        others = [k for k in range(len(self.body.parts)) if k not in parts]
+        centres, rots = self.body.part_poses(q, self._data)
+        ras = rasterize(cam, centres[others], rots[others], np.array([self.body.parts[k].semi_axes for k in others]))
+        return np.where(ras.part_id >= 0, 0.0, foreground).astype(np.float32)
 
     def _part_model(self, key: _Template, parts: tuple[int, ...], kin: ChainKinematics) -> PartModel:
         """The first-frame model ``key``'s points on ``parts`` (at most ``_SEARCH_POINTS`` a part), for the search."""

@@ -427,3 +427,28 @@ def test_a_limb_that_jumped_beyond_the_solves_reach_is_searched_for_and_found(bo
     assert TrackerOptions().search
     assert found.px[:6].max() < 1.0 and found.px[8:].max() < 1.5
     assert lost.px[8:].min() > 2.5 * found.px[8:].max()
+
+
+def test_the_trackers_background_mosaic_tells_the_performer_from_the_moving_background(body):
+    """With ``search_coverage`` on, the tracker gathers the background behind a performer it tracks well;
+    predicted into the next frame (background drifting, camera panning), the mosaic's evidence is of
+    background on almost all the pixels the body leaves free, and of foreground on most of the body's."""
+    from pintrack.camera import Camera
+    from pintrack.raster import rasterize
+
+    m = taichi_motion(body, 12)
+    render = RenderOptions(background_speed_px=2.0)
+    video = list(frames(body, m, render))
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(search_coverage=1.0))
+    for frame in video:
+        tracker.step(frame)  # the last step wrote the frame before it, and moved on to the last frame
+    assert tracker._mosaic is not None
+    last = pyramid(video[-1], 1)[0].stack[:, :, 0]
+    evidence = tracker._mosaic.foreground(last)
+    semi = np.array([p.semi_axes for p in body.parts])
+    ras = rasterize(Camera(render.width, render.height, float(m.scale[-1])), *body.part_poses(m.q[-1]), semi)
+    seen_body = cv2.dilate((ras.part_id >= 0).astype(np.uint8), np.ones((9, 9), np.uint8)) > 0
+    free = ~seen_body & (evidence != 0)
+    assert np.mean(free) > 0.5 and np.mean(evidence[free] == -1.0) > 0.95
+    on_body = cv2.erode((ras.part_id >= 0).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    assert np.mean(evidence[on_body] > 0) > 0.5 and np.mean(evidence[on_body] == -1.0) < 0.3
