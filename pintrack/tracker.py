@@ -502,7 +502,8 @@ class Tracker:
     """Tracks a body through a stream of frames from a given initial pose.
 
     The body is shared and never mutated; the tracker keeps only the previous frame's pyramid, the last
-    two poses (the restarts' velocity) and the light, so memory does not grow with the number of frames.
+    two poses (the restarts' velocity), the light and a background mosaic the size of a few frames, so
+    memory does not grow with the number of frames.
     """
 
     def __init__(self, body: Body, pose: Pose, options: TrackerOptions | None = None) -> None:
@@ -774,7 +775,9 @@ class Tracker:
 
         Searched about the chain's angles at ``pose`` and its remembered ones (see :func:`search_angles`),
         one chain after another, each with the ones before it already moved. A chain that shows less than
-        ``search_min_seen`` of its model at ``pose`` is left where it is (see that option).
+        ``search_min_seen`` of its model at ``pose`` is left where it is (see that option). With the
+        background mosaic kept, each sample also scores the foreground it covers that the rest of the body
+        leaves unclaimed (``search_coverage``).
         """
         body = self.body
         if self._kinematics is None:
