@@ -565,6 +565,7 @@ class Tracker:
         self._rng = np.random.default_rng(0)
         self._memory: list[NDArray[np.float64] | None] = [None] * len(body.chains)  # see _recall
         self._kinematics: list[ChainKinematics] | None = None  # see _searched, made on first use
+        self._shapes: list[ChainShapes] | None = None  # the chains' ellipsoids, for the search's coverage, likewise
         self._part_models: dict[int, PartModel] = {}  # chain -> its first-frame model at full resolution
         self._search_frame = [-(10**9)] * len(body.chains)  # the frame each chain was last searched in
         self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
@@ -782,7 +783,8 @@ class Tracker:
         body = self.body
         if self._kinematics is None:
             self._kinematics = [ChainKinematics.of(body, c) for c in body.chains]
-        assert self._keys is not None
+            self._shapes = [ChainShapes.of(body, c, k) for c, k in zip(body.chains, self._kinematics, strict=True)]
+        assert self._keys is not None and self._shapes is not None
         cam = self._camera(0, pose)
         q = pose.q.copy()
         foreground = None if self._mosaic is None else self._mosaic.foreground(img.stack[:, :, 0])
@@ -802,7 +804,7 @@ class Tracker:
             centres = np.array([q[idx]] + ([self._memory[c]] if self._memory[c] is not None else []))
             coverage = None
             if foreground is not None:
-                coverage = Coverage(ChainShapes.of(body, chain, kin), self._unclaimed(foreground, q, chain.parts, cam),
+                coverage = Coverage(self._shapes[c], self._unclaimed(foreground, q, chain.parts, cam),
                                     self.options.search_coverage)
             q[idx], _ = search_angles(kin, model, parent, centres, img, cam, self.options.min_facing,
                                       self._light, self._rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP,
