@@ -32,7 +32,15 @@ from pintrack.image import Level, pyramid
 from pintrack.lighting import light_step, relit
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
-from pintrack.search import ChainKinematics, ChainShapes, Coverage, PartModel, search_angles, seen_share
+from pintrack.search import (
+    ChainKinematics,
+    ChainShapes,
+    Coverage,
+    PartModel,
+    coverage_scores,
+    search_angles,
+    seen_share,
+)
 
 
 @dataclass(frozen=True)
@@ -198,6 +206,16 @@ class TrackerOptions:
             3.34 / 11.78 -> 1.79 / 3.01 / 10.17 (19 meeting against 21; lower on 28, higher on 16). Weights 0.5
             and 2 did no better than 1 on seeds 0-7, nor did the mean evidence under the silhouette instead of
             its sum (BENCHMARKS.md).
+        restart_coverage: at the restart after a search or recall, a lost chain takes its angles from the
+            solution whose chain covers the most foreground (:func:`pintrack.search.coverage_scores`, as in the
+            search) if it leads every other solution by more than this, whatever their photometric costs;
+            otherwise the photometric cost judges it (2: never, coverage scores lie in [-1, 1]). Needs the
+            mosaic ``search_coverage`` keeps. A lost limb's first-frame model is what lost it: at the 21
+            restarts on the core issue's 131_01 rendering where the solutions put the lost chain more than 5 px
+            apart, the photometric cost chose one over 2 px worse than the best at 14, this rule at 5. On 96
+            seeded 90-frame renderings (those of ``search_coverage``) the geometric mean of the median errors /
+            mean error / mean worst frame went 1.51 / 2.47 / 8.31 -> 1.44 / 2.36 / 8.18 px (55 renderings
+            meeting the core issue's bars against 56; the median lower on 32, higher on 23; BENCHMARKS.md).
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
@@ -242,6 +260,7 @@ class TrackerOptions:
     search_every: int = 5
     search_min_seen: float = 0.15
     search_coverage: float = 1.0
+    restart_coverage: float = 0.1
     blas_threads: int = 1
 
     @classmethod
@@ -333,8 +352,12 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
     "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0),
-    "search_coverage": (0.0, np.inf), "blas_threads": (0, np.inf),
+    "search_coverage": (0.0, np.inf), "restart_coverage": (0.0, 2.0), "blas_threads": (0, np.inf),
 }
+# a restart whose chain the coverage chose keeps it unless the rest of the body then costs this much more: the
+# rest is the base's, re-solved, and differs from it by chance (0.84-1.003 times on the core issue's 131_01
+# rendering), so a strict comparison would throw half the choices away on a coin toss
+_COVERED_TOLERANCE = 1.01
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 # the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
 # the tracker, whose solve refines what the search finds, 60 / 60 / 4 did as well as 100 / all / 6 at a
@@ -661,14 +684,12 @@ class Tracker:
                 self._search_frame[c] = self._index
             starts.append(self._searched(pyr[0], pose, due))
         if starts:
-            judged = tpls
+            judged, covered = tpls, []
             if opts.search and lost_chains:
-                # a lost chain's last-frame pixels are those of the place it slipped to (on the background
-                # trigger, seen to move with the background): they hold it there, and would outvote its
-                # first-frame model for the pose the search found
-                lost_parts = [k for c in lost_chains for k in self.body.chains[c].parts]
-                judged = [replace(t, weight=t.weight * ~((t.source == 0) & np.isin(t.part, lost_parts))) for t in tpls]
-            pose, stats = self._restart(pyr, judged, (pose, stats), starts)
+                judged = self._judged(tpls, lost_chains)
+                if self._mosaic is not None and opts.restart_coverage < 2.0:
+                    covered = lost_chains
+            pose, stats = self._restart(pyr, judged, (pose, stats), starts, covered)
             confidence, parts = self._confidence()
         if opts.lighting and opts.photometric:
             self._light = self._fit_light(pyr[0], tpls[0], pose)
@@ -693,8 +714,18 @@ class Tracker:
             pose, stats = self._align(pyr[lv], lv, pose, tpls[lv], n_iter)
         return pose, stats
 
+    def _judged(self, tpls: list[_Template], lost_chains: list[int]) -> list[_Template]:
+        """``tpls`` without the last-frame pixels of the lost chains' parts, to judge a search by.
+
+        A lost chain's last-frame pixels are those of the place it slipped to (on the background trigger,
+        seen to move with the background): they hold it there, and would outvote its first-frame model for
+        the pose the search found.
+        """
+        slipped = [k for c in lost_chains for k in self.body.chains[c].parts]
+        return [replace(t, weight=t.weight * ~((t.source == 0) & np.isin(t.part, slipped))) for t in tpls]
+
     def _restart(self, pyr: list[Level], tpls: list[_Template], solved: tuple[Pose, _Stats],
-                 starts: list[Pose]) -> tuple[Pose, _Stats]:
+                 starts: list[Pose], covered: list[int] | None = None) -> tuple[Pose, _Stats]:
         """The best of ``solved``, the solves from ``starts`` and a pose assembled from their best chains.
 
         Every solution is costed at full resolution with one set of residual scales (the first
@@ -703,32 +734,81 @@ class Tracker:
         chain's angles from it, and the assembled pose is solved again at full resolution. It replaces the
         base if it then costs less. Leaves ``self._data`` and the first-frame model's samples at the winner.
 
+        Each chain of ``covered`` (lost chains, with the background mosaic kept) is judged first by the
+        foreground it covers (:func:`pintrack.search.coverage_scores`): the solution whose chain covers
+        more than every other's by ``TrackerOptions.restart_coverage`` gives its angles, whatever its
+        photometric cost, and that chain's parts are left out of the assembled pose's acceptance. Where no
+        solution leads by that much, the photometric cost judges it as it does the others.
+
         Why the chains: the solutions of a restart usually differ in one limb, and the whole body's cost,
         summed over every pixel, judged between them no better than chance on some clips; the assembled pose
-        keeps each limb where its own pixels agree best (``TrackerOptions.restart_chains``).
+        keeps each limb where its own pixels agree best (``TrackerOptions.restart_chains``). Why the
+        coverage: a lost limb's first-frame model is what lost it (``TrackerOptions.restart_coverage``).
         """
         sigmas: list[float] = []
         found = [solved] + [self._solve(pyr, tpls, start) for start in starts]
+        covers = self._chain_coverage(pyr[0], [f[0] for f in found], covered or [])
         evals = [self._evaluate(pyr[0], 0, f[0], tpls[0], sigmas, jacobian=False) for f in found]
         costs = [ev.cost for ev in evals]
         base = int(np.argmin(costs))
         q = found[base][0].q.copy()
         assembled = False
-        for chain in self.body.chains if self.options.restart_chains else ():
+        judged = np.ones(len(self.body.parts), dtype=bool)  # the parts the assembled pose's acceptance costs
+        for c, chain in enumerate(self.body.chains) if self.options.restart_chains else ():
             idx = list(chain.parts)
             by = [float(np.sum(ev.part_cost[idx])) for ev in evals]
             k = int(np.argmin(by))
-            if by[k] < by[base]:
+            if c in covers:
+                order = np.argsort(-covers[c])
+                if covers[c][order[0]] - covers[c][order[1]] > self.options.restart_coverage:
+                    k = int(order[0])
+                    judged[idx] = False
+            if k != base and (by[k] < by[base] or not judged[idx[0]]):
                 q[list(chain.q_index)] = found[k][0].q[list(chain.q_index)]
                 assembled = True
         if assembled:
             pose, stats = self._solve(pyr[:1], tpls[:1], Pose(q, found[base][0].scale_px_per_m))
-            if self._evaluate(pyr[0], 0, pose, tpls[0], sigmas, jacobian=False).cost < costs[base]:
+            ev = self._evaluate(pyr[0], 0, pose, tpls[0], sigmas, jacobian=False)
+            cost, before = float(np.sum(ev.part_cost[judged])), float(np.sum(evals[base].part_cost[judged]))
+            if cost < before or (not judged.all() and cost < before * _COVERED_TOLERANCE):
                 return pose, stats
         elif base == len(found) - 1:
             return found[base]  # the last evaluation was of the winner
         self._restore(found[base][0], evals[base])
         return found[base]
+
+    def _chain_coverage(self, img: Level, poses: list[Pose], chains: list[int]) -> dict[int, NDArray[np.float64]]:
+        """Each of ``chains``' coverage of the foreground in ``img`` (full resolution) at each of ``poses``.
+
+        Returns:
+            chain index -> (len(poses),) its :func:`pintrack.search.coverage_scores` at each pose, the
+            foreground where the rest of the body stands at that pose left out (empty without the mosaic,
+            or with fewer than two poses).
+        """
+        if self._mosaic is None or len(poses) < 2 or not chains:
+            return {}
+        kins, shapes = self._chain_geometry()
+        foreground = self._mosaic.foreground(img.stack[:, :, 0])
+        out: dict[int, NDArray[np.float64]] = {}
+        for c in chains:
+            chain, kin = self.body.chains[c], kins[c]
+            scores = np.empty(len(poses))
+            for i, pose in enumerate(poses):
+                cam = self._camera(0, pose)
+                pin.forwardKinematics(self.body.model, self._data, pose.q)
+                parent = self._data.oMi[kin.parent].homogeneous
+                coverage = Coverage(shapes[c], self._unclaimed(foreground, pose.q, chain.parts, cam), 1.0)
+                scores[i] = coverage_scores(kin, coverage, parent, pose.q[list(chain.q_index)][None], cam)[0]
+            out[c] = scores
+        return out
+
+    def _chain_geometry(self) -> tuple[list[ChainKinematics], list[ChainShapes]]:
+        """Each chain's kinematics and ellipsoids, for the search and its coverage (made on first use)."""
+        if self._kinematics is None or self._shapes is None:
+            body = self.body
+            self._kinematics = [ChainKinematics.of(body, c) for c in body.chains]
+            self._shapes = [ChainShapes.of(body, c, k) for c, k in zip(body.chains, self._kinematics, strict=True)]
+        return self._kinematics, self._shapes
 
     def _recall(self, pose: Pose, parts: NDArray[np.float64]) -> tuple[Pose | None, list[int]]:
         """Remember each chain's angles where it agrees with the first-frame model; recall them where it does not.
@@ -781,15 +861,13 @@ class Tracker:
         leaves unclaimed (``search_coverage``).
         """
         body = self.body
-        if self._kinematics is None:
-            self._kinematics = [ChainKinematics.of(body, c) for c in body.chains]
-            self._shapes = [ChainShapes.of(body, c, k) for c, k in zip(body.chains, self._kinematics, strict=True)]
-        assert self._keys is not None and self._shapes is not None
+        kins, shapes = self._chain_geometry()
+        assert self._keys is not None
         cam = self._camera(0, pose)
         q = pose.q.copy()
         foreground = None if self._mosaic is None else self._mosaic.foreground(img.stack[:, :, 0])
         for c in chains:
-            chain, kin = body.chains[c], self._kinematics[c]
+            chain, kin = body.chains[c], kins[c]
             model = self._part_models.get(c)
             if model is None:
                 model = self._part_models[c] = self._part_model(self._keys[0], chain.parts, kin)
@@ -804,7 +882,7 @@ class Tracker:
             centres = np.array([q[idx]] + ([self._memory[c]] if self._memory[c] is not None else []))
             coverage = None
             if foreground is not None:
-                coverage = Coverage(self._shapes[c], self._unclaimed(foreground, q, chain.parts, cam),
+                coverage = Coverage(shapes[c], self._unclaimed(foreground, q, chain.parts, cam),
                                     self.options.search_coverage)
             q[idx], _ = search_angles(kin, model, parent, centres, img, cam, self.options.min_facing,
                                       self._light, self._rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP,

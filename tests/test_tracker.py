@@ -452,3 +452,39 @@ def test_the_trackers_background_mosaic_tells_the_performer_from_the_moving_back
     assert np.mean(free) > 0.5 and np.mean(evidence[free] == -1.0) > 0.95
     on_body = cv2.erode((ras.part_id >= 0).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
     assert np.mean(evidence[on_body] > 0) > 0.5 and np.mean(evidence[on_body] == -1.0) < 0.3
+
+
+def test_a_restart_takes_a_lost_limbs_angles_from_the_solution_that_covers_the_foreground(body):
+    """Where a lost arm's pixels have no say (its template weights zeroed), the photometric cost cannot tell
+    its true placement from one swung out over the background and keeps the cheaper solution's; the
+    foreground the arm covers, judged against the tracker's background mosaic, puts it back, whichever of
+    the two solutions comes first."""
+    m = taichi_motion(body, 12)
+    video = list(frames(body, m, RenderOptions(background_speed_px=2.0)))
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions())
+    for frame in video:
+        tracker.step(frame)
+    assert tracker._prev is not None and tracker._prev2 is not None
+    # the mosaic is aligned to the last frame: that frame, solved from the one before it, is the test's
+    pyr = tracker._prev[:1]
+    arm_index = next(i for i, c in enumerate(body.chains) if c.name.startswith("left_shoulder"))
+    arm = body.chains[arm_index]
+    tpl = _merged([tracker._template(tracker._prev2[0], 0, Pose(m.q[-2], float(m.scale[-2])))], len(body.parts))
+    tpl = replace(tpl, weight=tpl.weight * ~np.isin(tpl.part, arm.parts))
+    true = Pose(m.q[-1], float(m.scale[-1]))
+    off = m.q[-1].copy()
+    off[arm.q_index[1]] += np.radians(60.0)  # abducted out over the background
+    wrong = Pose(body.clip(off), float(m.scale[-1]))
+    idx = list(arm.q_index)
+
+    def arm_error(pose: Pose) -> float:
+        return float(np.degrees(np.abs(pose.q[idx] - m.q[-1][idx]).max()))
+
+    for first, second in ((wrong, true), (true, wrong)):
+        solved = tracker._solve(pyr, [tpl], first)
+        photometric, _ = tracker._restart(pyr, [tpl], solved, [second])
+        covered, _ = tracker._restart(pyr, [tpl], solved, [second], [arm_index])
+        assert arm_error(covered) < 5.0
+        if first is wrong:
+            assert arm_error(photometric) > 30.0
+
