@@ -358,6 +358,10 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
 # rest is the base's, re-solved, and differs from it by chance (0.84-1.003 times on the core issue's 131_01
 # rendering), so a strict comparison would throw half the choices away on a coin toss
 _COVERED_TOLERANCE = 1.01
+# the background test's shares of a part's last-frame pixels (Tracker._background_share): below the first the
+# part is on its own pixels (a chain all so is remembered, and a lost chain's part so keeps its last-frame
+# pixels in the judgement of the search), above the second it has slipped (its chain is lost)
+_SHARE_HELD, _SHARE_LOST = 0.2, 0.5
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 # the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
 # the tracker, whose solve refines what the search finds, 60 / 60 / 4 did as well as 100 / all / 6 at a
@@ -715,13 +719,18 @@ class Tracker:
         return pose, stats
 
     def _judged(self, tpls: list[_Template], lost_chains: list[int]) -> list[_Template]:
-        """``tpls`` without the last-frame pixels of the lost chains' parts, to judge a search by.
+        """``tpls`` without the last-frame pixels of the lost chains' parts that slipped, to judge a search by.
 
-        A lost chain's last-frame pixels are those of the place it slipped to (on the background trigger,
-        seen to move with the background): they hold it there, and would outvote its first-frame model for
-        the pose the search found.
+        A lost chain's last-frame pixels are those of the place it slipped to: they hold it there, and would
+        outvote its first-frame model for the pose the search found. On the background trigger only its
+        parts seen to move with the background lose theirs (share at least ``_SHARE_HELD``): the others'
+        still hold the chain where it is right, as for a hand slipped off the end of a well-placed arm (the
+        core issue's Tai Chi rendering, frame 40: without them the search's pick, 26 px off, won over the
+        solution, 6 px off). On the model trigger every part of a lost chain loses them.
         """
-        slipped = [k for c in lost_chains for k in self.body.chains[c].parts]
+        by_background = self.options.recall and self.options.recall_trigger == "background"
+        slipped = [k for c in lost_chains for k in self.body.chains[c].parts
+                   if not by_background or self._bg_share[k] >= _SHARE_HELD]
         return [replace(t, weight=t.weight * ~((t.source == 0) & np.isin(t.part, slipped))) for t in tpls]
 
     def _restart(self, pyr: list[Level], tpls: list[_Template], solved: tuple[Pose, _Stats],
@@ -839,7 +848,7 @@ class Tracker:
             kept = self._memory[c]
             if by_background:
                 share = float(np.max(self._bg_share[list(chain.parts)]))
-                good, lost = worst >= kept_from and share < 0.2, share > 0.5
+                good, lost = worst >= kept_from and share < _SHARE_HELD, share > _SHARE_LOST
             else:
                 good, lost = worst >= kept_from, worst < lost_below
             if good:

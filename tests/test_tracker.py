@@ -488,3 +488,25 @@ def test_a_restart_takes_a_lost_limbs_angles_from_the_solution_that_covers_the_f
         if first is wrong:
             assert arm_error(photometric) > 30.0
 
+
+def test_a_search_is_judged_without_the_last_frame_pixels_of_the_parts_that_slipped(body):
+    """Of a lost arm whose hand alone was seen to move with the background, only the hand loses its last-frame
+    pixels in the judgement of the search; the upper arm and forearm keep theirs, and the first-frame model
+    all of its. On the model trigger, which does not tell the parts apart, the whole arm loses them."""
+    m = taichi_motion(body, 2)
+    names = [p.name for p in body.parts]
+    arm_index = next(i for i, c in enumerate(body.chains) if c.name.startswith("right_shoulder"))
+    for trigger in RECALL_TRIGGERS:
+        tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(recall_trigger=trigger))
+        tracker.step(next(iter(frames(body, m, RenderOptions()))))
+        assert tracker._prev is not None
+        last = tracker._template(tracker._prev[0], 0, tracker.pose)
+        tpl = _merged([last, last], len(body.parts))  # sources 0 (the last frame) and 1 (the first-frame model)
+        tracker._bg_share = np.where(np.array(names) == "right_hand", 0.6, 0.05)
+        judged = tracker._judged([tpl], [arm_index])[0]
+        for name in ("right_upper_arm", "right_forearm", "right_hand", "left_hand", "torso"):
+            k = names.index(name)
+            last_px, model_px = (tpl.part == k) & (tpl.source == 0), (tpl.part == k) & (tpl.source == 1)
+            assert np.any(last_px) and np.array_equal(judged.weight[model_px], tpl.weight[model_px])
+            dropped = name == "right_hand" or (trigger == "model" and name.startswith("right_"))
+            assert np.all(judged.weight[last_px] == 0) == dropped and np.any(judged.weight[last_px] > 0) != dropped
