@@ -746,8 +746,9 @@ class Tracker:
         Each chain of ``covered`` (lost chains, with the background mosaic kept) is judged first by the
         foreground it covers (:func:`pintrack.search.coverage_scores`): the solution whose chain covers
         more than every other's by ``TrackerOptions.restart_coverage`` gives its angles, whatever its
-        photometric cost, and that chain's parts are left out of the assembled pose's acceptance. Where no
-        solution leads by that much, the photometric cost judges it as it does the others.
+        photometric cost. That chain's parts are then left out of the assembled pose's acceptance, which
+        also allows the rest of the body 1 % more cost than the base's (``_COVERED_TOLERANCE``). Where no
+        solution leads by that much, the photometric cost judges the chain as it does the others.
 
         Why the chains: the solutions of a restart usually differ in one limb, and the whole body's cost,
         summed over every pixel, judged between them no better than chance on some clips; the assembled pose
