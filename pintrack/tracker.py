@@ -579,6 +579,7 @@ class Tracker:
         self._bg_shift: NDArray[np.float64] | None = None  # (2,) the background's motion from it to the last [px]
         self._bg_share = np.zeros(len(body.parts))  # (P,) share of each part's last-frame pixels the background owns
         self._mosaic: BackgroundMosaic | None = None  # the background seen so far (search_coverage), made on first use
+        self._foreground: tuple[int, NDArray[np.float32]] | None = None  # a frame's index and its mosaic evidence
         self._prev_pose: Pose | None = None  # the pose of the frame before the last
         self._last_confidence = 1.0
         self._keys: list[_Template] | None = None
@@ -798,7 +799,8 @@ class Tracker:
         if self._mosaic is None or len(poses) < 2 or not chains:
             return {}
         kins, shapes = self._chain_geometry()
-        foreground = self._mosaic.foreground(img.stack[:, :, 0])
+        foreground = self._frame_foreground(img)
+        assert foreground is not None
         out: dict[int, NDArray[np.float64]] = {}
         for c in chains:
             chain, kin = self.body.chains[c], kins[c]
@@ -811,6 +813,17 @@ class Tracker:
                 scores[i] = coverage_scores(kin, coverage, parent, pose.q[list(chain.q_index)][None], cam)[0]
             out[c] = scores
         return out
+
+    def _frame_foreground(self, img: Level) -> NDArray[np.float32] | None:
+        """The mosaic's foreground evidence (H, W) in this frame ``img`` (full resolution), once a frame.
+
+        The search and the restart after it both weigh it; None without the mosaic.
+        """
+        if self._mosaic is None:
+            return None
+        if self._foreground is None or self._foreground[0] != self._index:
+            self._foreground = (self._index, self._mosaic.foreground(img.stack[:, :, 0]))
+        return self._foreground[1]
 
     def _chain_geometry(self) -> tuple[list[ChainKinematics], list[ChainShapes]]:
         """Each chain's kinematics and ellipsoids, for the search and its coverage (made on first use)."""
@@ -875,7 +888,7 @@ class Tracker:
         assert self._keys is not None
         cam = self._camera(0, pose)
         q = pose.q.copy()
-        foreground = None if self._mosaic is None else self._mosaic.foreground(img.stack[:, :, 0])
+        foreground = self._frame_foreground(img)
         for c in chains:
             chain, kin = body.chains[c], kins[c]
             model = self._part_models.get(c)
