@@ -209,13 +209,14 @@ class Body:
         pin.forwardKinematics(self.model, data, q)
         frames = self.part_frames(data)
         rot = frames[:, :3, :3]
-        return self._centres(frames), np.matmul(rot, self._part_rotations)
+        return self.centres_in(frames), np.matmul(rot, self._part_rotations)
 
     def part_centres(self, data: pin.Data) -> NDArray[np.float64]:
         """(P, 3) float64 camera-frame ellipsoid centres [m] of every part, as ``data``'s joint placements put them."""
-        return self._centres(self.part_frames(data))
+        return self.centres_in(self.part_frames(data))
 
-    def _centres(self, frames: NDArray[np.float64]) -> NDArray[np.float64]:
+    def centres_in(self, frames: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(P, 3) float64 camera-frame ellipsoid centres [m] of the part frames (P, 4, 4) of :meth:`part_frames`."""
         return np.einsum("kij,kj->ki", frames[:, :3, :3], self._part_centres) + frames[:, :3, 3]
 
     def part_frames(self, data: pin.Data) -> NDArray[np.float64]:

@@ -374,16 +374,34 @@ PRESETS = {"pintrack": TrackerOptions, "fast": TrackerOptions.fast, "flow": Trac
            "paper": TrackerOptions.paper}
 
 
+class _Linearisation(NamedTuple):
+    """What the normal equations at an evaluated pose are made of (:meth:`Tracker._normal_equations`).
+
+    Kept by the evaluation and used only if the solve steps from that pose: a step rejected, or the last
+    of a level, never needs them, and they are a third of an evaluation's cost.
+    """
+
+    motion: MotionModel
+    frames: _Frames  # the joint frames at the pose
+    points: NDArray[np.float64]  # (N, 3) camera-frame template points [m]
+    part: NDArray[np.intp]  # (N,) their parts
+    gradient: NDArray[np.floating]  # (N, 2) image gradient at them [grey/px]
+    weight: NDArray[np.float64]  # (N,) robust weight of each pixel
+    residual: NDArray[np.float64]  # (N,) [grey]
+    evidence: NDArray[np.float64]  # (P,) robust weight summed per part
+    level: int
+
+
 class _Evaluation(NamedTuple):
     """What :meth:`Tracker._evaluate` finds at one pose and level."""
 
     cost: float  # the robust photometric cost
-    hess: NDArray[np.float64]  # (n, n) normal matrix (empty without the Jacobian)
-    grad: NDArray[np.float64]  # (n,) gradient of the cost (empty without the Jacobian)
     stats: _Stats
     cam: Camera
     part_cost: NDArray[np.float64]  # (P,) the cost's share of each part
     key_sample: _KeySample | None  # the first-frame model's samples (None without that model)
+    centres: NDArray[np.float64]  # (P, 3) camera-frame part centres at the pose [m]
+    linearisation: _Linearisation
 
 
 @dataclass
@@ -759,7 +777,7 @@ class Tracker:
         sigmas: list[float] = []
         found = [solved] + [self._solve(pyr, tpls, start) for start in starts]
         covers = self._chain_coverage(pyr[0], [f[0] for f in found], covered or [])
-        evals = [self._evaluate(pyr[0], 0, f[0], tpls[0], sigmas, jacobian=False) for f in found]
+        evals = [self._evaluate(pyr[0], 0, f[0], tpls[0], sigmas) for f in found]
         costs = [ev.cost for ev in evals]
         base = int(np.argmin(costs))
         q = found[base][0].q.copy()
@@ -779,7 +797,7 @@ class Tracker:
                 assembled = True
         if assembled:
             pose, stats = self._solve(pyr[:1], tpls[:1], Pose(q, found[base][0].scale_px_per_m))
-            ev = self._evaluate(pyr[0], 0, pose, tpls[0], sigmas, jacobian=False)
+            ev = self._evaluate(pyr[0], 0, pose, tpls[0], sigmas)
             cost, before = float(np.sum(ev.part_cost[judged])), float(np.sum(evals[base].part_cost[judged]))
             if cost < before or (not judged.all() and cost < before * _COVERED_TOLERANCE):
                 return pose, stats
@@ -1090,26 +1108,25 @@ class Tracker:
         """Levenberg-Marquardt on the robust photometric cost of all templates at one level."""
         opts = self.options
         sigmas: list[float] = []
-        ev = self._evaluate(img, level, pose, tpl, sigmas, jacobian=True)
+        ev = self._evaluate(img, level, pose, tpl, sigmas)
+        normal = None  # the normal equations at ev, made when a step from it is first wanted
         lam = opts.damping
-        for it in range(iterations):
-            cost, hess, grad, stats, cam = ev.cost, ev.hess, ev.grad, ev.stats, ev.cam
-            if stats[2] == 0:
+        for _ in range(iterations):
+            if ev.stats[2] == 0:
                 break
+            hess, grad = normal = normal or self._normal_equations(ev.linearisation, ev.cam)
             diag = np.diag(hess).copy()
             reg = lam * diag + 1e-6 * max(float(np.mean(diag)), 1e-9)
             step = np.asarray(-np.linalg.solve(hess + np.diag(reg), grad), dtype=np.float64)
             trial = apply_step(self.body, self._data, pose, step, opts.reparam, opts.twist_torso,
                                opts.reparam_from_deg)
+            new = self._evaluate(img, level, trial, tpl, sigmas)
             if not opts.robust:  # the paper's plain solve: take the step as it comes
-                pose = trial
-                ev = self._evaluate(img, level, pose, tpl, sigmas, jacobian=it + 1 < iterations)
+                pose, ev, normal = trial, new, None
                 continue
-            before = self.body.part_centres(self._data)  # of pose: the trial's evaluation moves self._data
-            new = self._evaluate(img, level, trial, tpl, sigmas, jacobian=True)
-            moved = self._moved_px(before, cam)
-            if new.cost <= cost:
-                pose, ev = trial, new
+            moved = float(ev.cam.scale_px_per_m * np.max(np.linalg.norm((new.centres - ev.centres)[:, :2], axis=1)))
+            if new.cost <= ev.cost:
+                pose, ev, normal = trial, new, None
                 lam = max(lam / 3, 1e-6)
             else:
                 lam *= 10
@@ -1117,11 +1134,6 @@ class Tracker:
             if moved < opts.tolerance_px:
                 break
         return pose, ev.stats
-
-    def _moved_px(self, before: NDArray[np.float64], cam: Camera) -> float:
-        """The largest image motion [px] of a part centre from ``before`` (P, 3) [m] to where ``self._data`` puts it."""
-        moved = self.body.part_centres(self._data) - before
-        return float(cam.scale_px_per_m * np.max(np.linalg.norm(moved[:, :2], axis=1)))
 
     def _restore(self, pose: Pose, ev: _Evaluation) -> None:
         """Put ``self._data`` and the first-frame model's samples back at ``pose``, evaluated earlier as ``ev``.
@@ -1134,9 +1146,9 @@ class Tracker:
             self._key_sample = ev.key_sample
 
     def _evaluate(
-        self, img: Level, level: int, pose: Pose, tpl: _Template, sigmas: list[float], jacobian: bool
+        self, img: Level, level: int, pose: Pose, tpl: _Template, sigmas: list[float]
     ) -> _Evaluation:
-        """Robust cost, normal equations and statistics of a level's (merged) templates at a pose.
+        """Robust cost, statistics and linearisation of a level's (merged) templates at a pose.
 
         ``sigmas`` holds each source template's residual scale, fixed at the level's first evaluation so that costs
         compare across steps. Leaves ``self._data`` at the kinematics of ``pose``, and the first-frame
@@ -1146,8 +1158,8 @@ class Tracker:
         body, opts, data = self.body, self.options, self._data
         motion = motion_model(body, data, pose.q, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
         cam = self._camera(level, pose)
-        hess = grad = np.zeros(0)
-        frames = _joint_frames(body, data)
+        placements = body.part_frames(data)
+        frames = placements[:, :3, :].transpose(0, 2, 1)  # as _joint_frames
         n_parts = len(body.parts)
         pts = _world_points(frames, tpl)
         samp, inside = img.sample(cam.project(pts))
@@ -1184,23 +1196,34 @@ class Tracker:
         wsum = float(np.sum(w))
         inl = float(np.sum(w * (rw > 0.5)))
         npx = int(np.sum(w > 0))
-        evidence = np.bincount(tpl.part, ww, n_parts)
+        evidence = np.asarray(np.bincount(tpl.part, ww, n_parts), dtype=np.float64)
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
-        if jacobian:
-            g = tpl.grad if opts.template_gradient else samp[:, 1:]  # float32: _features reads its columns
-            hess, grad = normal_equations(motion, pts, tpl.part, g, cam.scale_px_per_m, ww, res)
-            if opts.prior_pixels > 0:
-                hess += self._prior(motion, cam, frames)
-            # a parameter whose parts the image barely shows is held where it is (a hand seen edge-on)
-            seen = (motion.active * evidence[:, None]).sum(axis=0)
-            frozen = seen < opts.min_evidence * 0.25**level
-            frozen[:6] = False
-            hess[frozen, :] = 0.0
-            hess[:, frozen] = 0.0
-            hess[frozen, frozen] = 1.0
-            grad[frozen] = 0.0
+        g = tpl.grad if opts.template_gradient else samp[:, 1:]  # float32: _features reads its columns
         part_cost = np.asarray(np.bincount(tpl.part, rho, n_parts), dtype=np.float64)
-        return _Evaluation(cost, hess, grad, stats, cam, part_cost, key_sample)
+        return _Evaluation(cost, stats, cam, part_cost, key_sample, body.centres_in(placements),
+                           _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level))
+
+    def _normal_equations(
+        self, lin: _Linearisation, cam: Camera
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(n, n) normal matrix and (n,) gradient of the cost at an evaluated pose, with the step prior.
+
+        A parameter whose parts the image barely shows is held where it is (a hand seen edge-on): its row
+        and column are cleared and its diagonal set to 1.
+        """
+        opts, motion = self.options, lin.motion
+        hess, grad = normal_equations(motion, lin.points, lin.part, lin.gradient, cam.scale_px_per_m,
+                                      lin.weight, lin.residual)
+        if opts.prior_pixels > 0:
+            hess += self._prior(motion, cam, lin.frames)
+        seen = (motion.active * lin.evidence[:, None]).sum(axis=0)
+        frozen = seen < opts.min_evidence * 0.25**lin.level
+        frozen[:6] = False
+        hess[frozen, :] = 0.0
+        hess[:, frozen] = 0.0
+        hess[frozen, frozen] = 1.0
+        grad[frozen] = 0.0
+        return hess, grad
 
     def _prior(self, motion: MotionModel, cam: Camera, frames: _Frames) -> NDArray[np.float64]:
         """Normal matrix of the step prior: pixel motion of each part's centre and ends, squared."""

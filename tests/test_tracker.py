@@ -370,7 +370,7 @@ def test_the_fitted_light_relights_the_first_frame_model_after_a_turn(body):
         key = _merged([tracker._visible(tracker._keys[0], 0, pose, tracker._raster(0, pose))], len(body.parts))
         for _ in range(24 if lighting else 0):  # fitted once a frame, held by a prior: settle as over frames
             tracker._light = tracker._fit_light(level, key, pose)
-        rms[lighting] = tracker._evaluate(level, 0, pose, key, [], jacobian=False).stats[0]
+        rms[lighting] = tracker._evaluate(level, 0, pose, key, []).stats[0]
     assert rms[True] < 0.65 * rms[False]
 
 
