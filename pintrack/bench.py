@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from pintrack.baselines import FlowFitTracker, StaticTracker
 from pintrack.body import Body
 from pintrack.errors import NameNotFoundError
+from pintrack.kernels import warm_up
 from pintrack.keypoint_fit import KeypointFit
 from pintrack.keypoints import KeypointMap, KeypointTrack
 from pintrack.metrics import frame_errors
@@ -204,6 +205,7 @@ def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tupl
         with VideoWriter(path, motion.fps, (render.width, render.height)) as writer:
             for frame in frames(body, motion, render):
                 writer.write(frame)
+        warm_up()  # compiled once, not in the first repeat's time
         for method in methods:
             times: list[float] = []
             result: list = []
@@ -459,6 +461,7 @@ def run_real(body: Body, clip: RealClip, method: str, settings: Mapping[str, Any
     kmap, track, size, fit = clip.kmap, clip.track, clip.size, clip.fit
     tracker = make_tracker(method, body, jittered(fit.pose, jitter), settings)
     reader = VideoReader(clip.video)
+    warm_up()
     t0 = time.perf_counter()
     results = list(tracker.track(reader))
     elapsed = time.perf_counter() - t0

@@ -18,6 +18,7 @@ import numpy as np
 from pintrack.body import Body
 from pintrack.errors import NameNotFoundError, PintrackError
 from pintrack.io import VideoReader, check_writable, read_init, read_result, write_result
+from pintrack.kernels import warm_up
 from pintrack.pose import Pose
 from pintrack.tracker import PRESETS, FrameResult, Tracker, TrackerOptions
 
@@ -177,6 +178,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
           "camera, noise, JPEG) ...", file=sys.stderr)
     paths = write_sequence(out, body, motion, render)
     tracker = Tracker(body, read_init(paths["init"], body))
+    compiled_s = warm_up()
+    if compiled_s > 1.0:
+        print(f"compiled the tracker's per-pixel loops in {compiled_s:.0f} s (once: they are cached)", file=sys.stderr)
     results = []
     bar = _progress(len(motion), "tracking")
     t0 = time.perf_counter()

@@ -27,6 +27,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from pintrack.body import Body
+from pintrack.kernels import part_grams
 from pintrack.reparam import reparametrised
 
 N_ROOT = 6  # d log s, vx, vy, wx, wy, wz
@@ -233,20 +234,7 @@ def normal_equations(
         (n, n) float64 normal matrix and (n,) float64 gradient vector.
     """
     n = motion.linear.shape[0]
-    n_parts = motion.active.shape[0]
-    if not bool(np.all(part[1:] >= part[:-1])):
-        order = np.argsort(part, kind="stable")
-        points, part, grad, weights, residual = points[order], part[order], grad[order], weights[order], residual[order]
-    feats = _features(points, grad, scale_px_per_m).T  # (6, N)
-    fw = feats * weights
-    bounds = np.searchsorted(part, np.arange(n_parts + 1))
-    gram = np.zeros((n_parts, 6, 6))  # G_k^T W G_k per part
-    rhs = np.zeros((n_parts, 6))  # G_k^T W r per part
-    for k in range(n_parts):
-        a, b = int(bounds[k]), int(bounds[k + 1])
-        if b > a:
-            np.matmul(fw[:, a:b], feats[:, a:b].T, out=gram[k])
-            np.matmul(fw[:, a:b], residual[a:b], out=rhs[k])
+    gram, rhs = part_grams(points, grad, weights, residual, part, motion.active.shape[0], scale_px_per_m)
     maps = _feature_maps(motion)
     flat = maps.reshape(-1, n)  # (P * 6, n): sum_k T_k^T M_k is one product of the stacked blocks
     return flat.T @ np.matmul(gram, maps).reshape(-1, n), flat.T @ rhs.reshape(-1)

@@ -29,7 +29,8 @@ from pintrack.constraints import MotionModel, motion_model, normal_equations, pi
 from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
-from pintrack.lighting import light_step, relit
+from pintrack.kernels import photometric_residuals, robust_sums
+from pintrack.lighting import light_step
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
 from pintrack.search import (
@@ -436,17 +437,6 @@ class _Template:
     def local_h(self) -> NDArray[np.float64]:
         """(N, 4) float64 the joint-frame points [m] with a fourth coordinate 1 (see :data:`_Frames`)."""
         return np.concatenate([self.local, np.ones((len(self.local), 1))], axis=1)
-
-    @cached_property
-    def runs(self) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-        """Starts (R,) of the runs of equal ``group`` and the group (R,) of each.
-
-        The merge keeps each part's pixels together and, within a part, in source order, so every group is
-        one run: its sums are one ``np.add.reduceat`` instead of a ``np.bincount`` per quantity.
-        """
-        g = self.group
-        starts = np.flatnonzero(np.r_[True, g[1:] != g[:-1]]) if len(g) else np.zeros(0, dtype=np.intp)
-        return starts, g[starts]
 
 
 _KeySample = tuple[_Template, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
@@ -1161,17 +1151,11 @@ class Tracker:
         placements = body.part_frames(data)
         frames = placements[:, :3, :].transpose(0, 2, 1)  # as _joint_frames
         n_parts = len(body.parts)
-        pts = _world_points(frames, tpl)
-        samp, inside = img.sample(cam.project(pts))
-        val = samp[:, 0].astype(np.float64)
-        w = tpl.weight * inside
-        group = tpl.group
-        value = tpl.value
-        if opts.photometric:
-            if opts.lighting:
-                value = relit(value, tpl.normal_cam, _world_normals(frames, tpl.part, tpl.normal), self._light)
-            self._fit_photometric(tpl, value, val, w, opts.gain_range)
-        res = val - (tpl.gain[group] * value + tpl.bias[group])
+        light = self._light if opts.photometric and opts.lighting else None
+        pts, samp_grad, val, w, value, res = photometric_residuals(
+            img.stack, frames, tpl.local, tpl.part, tpl.value, tpl.weight, tpl.group, tpl.gain, tpl.bias,
+            cam.scale_px_per_m, cam.centre, light, tpl.normal, tpl.normal_cam,
+            opts.gain_range if opts.photometric else None)
         n_sources = tpl.n_sources
         key_sample = None
         if n_sources > 1:  # source 1 is the first-frame appearance model, scored by its pixels' own weights
@@ -1182,24 +1166,10 @@ class Tracker:
             for k in range(n_sources):
                 sel = (w > 0) & (tpl.source == k)
                 sigmas.append(max(1.4826 * float(np.median(np.abs(res[sel]))) if np.any(sel) else 1.0, 1.0))
-        if opts.robust:
-            c = 2.385 * (np.asarray(sigmas)[tpl.source] if n_sources > 1 else sigmas[0])
-            r2 = (res / c) ** 2
-            rw = 1.0 / (1.0 + r2)
-            rho = w * 0.5 * c**2 * np.log1p(r2)
-        else:
-            rw = np.ones_like(res)
-            rho = w * 0.5 * res**2
-        cost = float(np.sum(rho))
-        ww = w * rw
-        sq = float(np.sum(w * res**2))
-        wsum = float(np.sum(w))
-        inl = float(np.sum(w * (rw > 0.5)))
-        npx = int(np.sum(w > 0))
-        evidence = np.asarray(np.bincount(tpl.part, ww, n_parts), dtype=np.float64)
+        ww, cost, sq, wsum, inl, npx, evidence, part_cost = robust_sums(
+            res, w, 2.385 * np.asarray(sigmas) if opts.robust else None, tpl.source, tpl.part, n_parts)
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
-        g = tpl.grad if opts.template_gradient else samp[:, 1:]  # float32: _features reads its columns
-        part_cost = np.asarray(np.bincount(tpl.part, rho, n_parts), dtype=np.float64)
+        g = tpl.grad if opts.template_gradient else samp_grad
         return _Evaluation(cost, stats, cam, part_cost, key_sample, body.centres_in(placements),
                            _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level))
 
@@ -1262,34 +1232,13 @@ class Tracker:
         body, opts = self.body, self.options
         body.part_poses(pose.q, self._data)
         frames = _joint_frames(body, self._data)
-        pts = _world_points(frames, tpl)
-        samp, inside = img.sample(self._camera(0, pose).project(pts))
-        val = samp[:, 0].astype(np.float64)
-        w = tpl.weight * inside
+        cam = self._camera(0, pose)
         normal_now = _world_normals(frames, tpl.part, tpl.normal)
         light = self._light
         for _ in range(_LIGHT_STEPS):
-            self._fit_photometric(tpl, relit(tpl.value, tpl.normal_cam, normal_now, light), val, w, opts.gain_range)
+            _, _, val, w, _, _ = photometric_residuals(
+                img.stack, frames, tpl.local, tpl.part, tpl.value, tpl.weight, tpl.group, tpl.gain, tpl.bias,
+                cam.scale_px_per_m, cam.centre, light, tpl.normal, tpl.normal_cam, opts.gain_range)
             light = light_step(tpl.value, tpl.normal_cam, normal_now, light, self._light, tpl.gain[tpl.group],
                                tpl.bias[tpl.group], val, w, opts.light_ridge)
         return light
-
-    @staticmethod
-    def _fit_photometric(tpl: _Template, x: NDArray[np.float64], val: NDArray[np.float64], w: NDArray[np.float64],
-                         gain_range: tuple[float, float]) -> None:
-        """Per source and part brightness gain and offset (weighted least squares of frame on template), kept sane."""
-        starts, groups = tpl.runs
-        wx = w * x
-        sums = np.zeros((len(tpl.gain), 5))
-        sums[groups] = np.add.reduceat(np.stack([w, wx, w * val, wx * x, wx * val]), starts, axis=1).T
-        sw = sums[:, 0]
-        sws = np.maximum(sw, 1e-9)
-        mx, my = sums[:, 1] / sws, sums[:, 2] / sws
-        vx = sums[:, 3] / sws - mx**2
-        cxy = sums[:, 4] / sws - mx * my
-        ok = sw > 20
-        # a ridge towards gain 1 keeps flat (textureless) parts from fitting an arbitrary gain
-        gain = np.where(ok, (cxy + 4.0) / (vx + 4.0), 1.0)
-        gain = np.clip(gain, *gain_range)
-        tpl.gain[:] = gain
-        tpl.bias[:] = np.where(ok, my - gain * mx, 0.0)

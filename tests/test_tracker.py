@@ -310,25 +310,6 @@ def test_template_points_are_placed_alike_grouped_by_part_or_not(body):
     assert np.allclose(grouped[0], joint.rotation @ local[0] + joint.translation, atol=1e-12)
 
 
-def test_the_brightness_fit_recovers_shading_and_cannot_fade_a_mismatch():
-    """Within the gain range a part's gain and offset are found exactly; a part whose pixels no longer match its
-    template (slid off its texture) cannot fade the template's contrast below the range to hide it."""
-    rng = np.random.default_rng(5)
-    n = 400
-    part = np.repeat([0, 1], n // 2)
-    value = rng.uniform(40, 200, n)
-    tpl = _merged([_Template(part=part, local=np.zeros((n, 3)), value=value, grad=np.zeros((n, 2)),
-                             weight=np.ones(n))], 2)
-    frame = np.where(part == 0, 0.8 * value + 10.0, rng.uniform(40, 200, n))  # part 1: unrelated pixels
-    low, high = TrackerOptions().gain_range
-    Tracker._fit_photometric(tpl, value, frame, np.ones(n), (low, high))
-    assert tpl.gain[0] == pytest.approx(0.8, abs=2e-3) and tpl.bias[0] == pytest.approx(10.0, abs=0.5)
-    assert tpl.gain[1] == pytest.approx(low)  # the unconstrained fit is near 0 (no correlation)
-    residual = frame[part == 1] - (tpl.gain[1] * value[part == 1] + tpl.bias[1])
-    faded = frame[part == 1] - np.mean(frame[part == 1])  # what a free gain of 0 would leave
-    assert np.std(residual) > 1.15 * np.std(faded)  # with a floor of 0.5 it would be 1.12
-
-
 def _turning(body: Body, n: int, deg_per_frame: float) -> Motion:
     """Tai Chi's first pose held while the whole body turns about its vertical axis at a constant rate."""
     m = taichi_motion(body, 1)

@@ -1,0 +1,467 @@
+"""The tracker's compiled code (numba): the photometric evaluation's per-pixel loops, and a joint's angles.
+
+At the few thousand pixels of a template, numpy's per-call overhead, not its arithmetic, was most of an
+evaluation's cost: thirty-odd array operations, each a pass over every pixel. The evaluation here is three
+compiled passes instead (about 0.5 ms against 1.2 ms for the numpy code it replaced, on the core issue's
+131_01 rendering at 320x240). What they compute is spelled out in :mod:`pintrack.constraints` (the rows of
+[A | B]), :mod:`pintrack.lighting` (the relighting) and :class:`pintrack.tracker.Tracker` (the brightness
+gain and offset, the robust cost). The decomposition of a spherical joint's rotation into its URDF angles
+(:func:`pintrack.reparam.decompose`), called at every step for every re-parametrised joint, is here too.
+
+Everything compiles on first use (about ten seconds, once: numba's ``cache=True`` keeps the machine code
+beside this file, or under the user's cache directory where that is not writable); :func:`warm_up` does it
+ahead of a timed run. The compiled code is written in scalars: numba's array expressions and its LAPACK
+wrappers took it half a minute to compile.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+# the brightness fit's ridge towards gain 1 [grey^2] (keeps flat, textureless parts from fitting an arbitrary
+# gain), and the least weight a part's pixels must sum to before it is fitted at all
+_GAIN_RIDGE, _MIN_FIT_WEIGHT = 4.0, 20.0
+
+
+@njit(cache=True, nogil=True)
+def _photometric(stack: Any, frames: Any, local: Any, part: Any, value: Any, weight: Any, group: Any,
+                 gain: Any, bias: Any, scale: float, cx: float, cy: float, light: Any, normal: Any,
+                 normal_cam: Any, gain_lo: float, gain_hi: float, relight: bool, fit: bool) -> Any:  # pragma: no cover
+    n, h, w = part.shape[0], stack.shape[0], stack.shape[1]
+    points = np.empty((n, 3))
+    gradient = np.empty((n, 2))
+    seen = np.empty(n)
+    w_in = np.empty(n)
+    expected = np.empty(n)
+    residual = np.empty(n)
+    sums = np.zeros((gain.shape[0], 5))
+    for i in range(n):
+        f = frames[part[i]]
+        lx, ly, lz = local[i, 0], local[i, 1], local[i, 2]
+        px = lx * f[0, 0] + ly * f[1, 0] + lz * f[2, 0] + f[3, 0]
+        py = lx * f[0, 1] + ly * f[1, 1] + lz * f[2, 1] + f[3, 1]
+        points[i, 0], points[i, 1] = px, py
+        points[i, 2] = lx * f[0, 2] + ly * f[1, 2] + lz * f[2, 2] + f[3, 2]
+        # bilinear at pixel centres (+0.5), the border replicated, as Level.sample (OpenCV's remap)
+        u, v = px * scale + cx - 0.5, py * scale + cy - 0.5
+        inside = u >= 0.0 and v >= 0.0 and u <= w - 1.0 and v <= h - 1.0
+        u, v = min(max(u, 0.0), w - 1.0), min(max(v, 0.0), h - 1.0)
+        u0, v0 = int(u), int(v)  # non-negative: truncation is the floor
+        u1, v1 = min(u0 + 1, w - 1), min(v0 + 1, h - 1)
+        fu, fv = u - u0, v - v0
+        a00, a01, a10, a11 = (1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv
+        r0, r1 = stack[v0], stack[v1]
+        s0 = a00 * r0[u0, 0] + a01 * r0[u1, 0] + a10 * r1[u0, 0] + a11 * r1[u1, 0]
+        seen[i] = s0
+        gradient[i, 0] = a00 * r0[u0, 1] + a01 * r0[u1, 1] + a10 * r1[u0, 1] + a11 * r1[u1, 1]
+        gradient[i, 1] = a00 * r0[u0, 2] + a01 * r0[u1, 2] + a10 * r1[u0, 2] + a11 * r1[u1, 2]
+        wi = weight[i] if inside else 0.0
+        w_in[i] = wi
+        x = value[i]
+        if relight:  # value * S(n now) / S(n then), S(n) = 1 + max(n . light, 0)
+            nx, ny, nz = normal[i, 0], normal[i, 1], normal[i, 2]
+            now = ((nx * f[0, 0] + ny * f[1, 0] + nz * f[2, 0]) * light[0]
+                   + (nx * f[0, 1] + ny * f[1, 1] + nz * f[2, 1]) * light[1]
+                   + (nx * f[0, 2] + ny * f[1, 2] + nz * f[2, 2]) * light[2])
+            then = normal_cam[i, 0] * light[0] + normal_cam[i, 1] * light[1] + normal_cam[i, 2] * light[2]
+            x *= (1.0 + max(now, 0.0)) / (1.0 + max(then, 0.0))
+        expected[i] = x
+        g = group[i]
+        wx = wi * x
+        sums[g, 0] += wi
+        sums[g, 1] += wx
+        sums[g, 2] += wi * s0
+        sums[g, 3] += wx * x
+        sums[g, 4] += wx * s0
+    if fit:
+        for g in range(gain.shape[0]):
+            sw = max(sums[g, 0], 1e-9)
+            mx, my = sums[g, 1] / sw, sums[g, 2] / sw
+            if sums[g, 0] > _MIN_FIT_WEIGHT:
+                k = (sums[g, 4] / sw - mx * my + _GAIN_RIDGE) / (sums[g, 3] / sw - mx * mx + _GAIN_RIDGE)
+                gain[g] = min(max(k, gain_lo), gain_hi)
+                bias[g] = my - gain[g] * mx
+            else:
+                gain[g], bias[g] = min(max(1.0, gain_lo), gain_hi), 0.0
+    for i in range(n):
+        residual[i] = seen[i] - (gain[group[i]] * expected[i] + bias[group[i]])
+    return points, gradient, seen, w_in, expected, residual
+
+
+def photometric_residuals(
+    stack: NDArray[np.float32], frames: NDArray[np.float64], local: NDArray[np.float64], part: NDArray[np.intp],
+    value: NDArray[np.float64], weight: NDArray[np.float64], group: NDArray[np.intp], gain: NDArray[np.float64],
+    bias: NDArray[np.float64], scale_px_per_m: float, centre: NDArray[np.float64],
+    light: NDArray[np.float64] | None, normal: NDArray[np.float64], normal_cam: NDArray[np.float64],
+    gain_range: tuple[float, float] | None,
+) -> tuple[NDArray[np.float64], ...]:
+    """A template's pixels at a pose: where they land, what the frame shows there, and the residual.
+
+    Each pixel's joint-frame point is carried to the camera frame by its part's joint frame and projected;
+    the frame's (I, Ix, Iy) is sampled there (bilinear, as :meth:`pintrack.image.Level.sample`). With a
+    light, the template brightness is relit for the normal's turn (:func:`pintrack.lighting.relit`). With a
+    gain range, each group's (source and part's) brightness gain and offset are fitted (weighted least
+    squares of frame on template, a ridge towards gain 1, clipped to the range) and written into ``gain``
+    and ``bias``; without one they are used as given.
+
+    Args:
+        stack: (H, W, 3) float32 the level's (I, Ix, Iy) [grey, grey/px].
+        frames: (P, 4, 3) float64 each part's joint frame as a right factor (``[p, 1] @ F[k]``) [m].
+        local: (N, 3) float64 joint-frame points [m].
+        part: (N,) int their parts.
+        value: (N,) float64 template brightness [grey].
+        weight: (N,) float64 template weights.
+        group: (N,) int each pixel's gain group (``source * P + part``).
+        gain: (G,) float64 brightness gain per group (written with a gain range).
+        bias: (G,) float64 brightness offset per group [grey] (written with a gain range).
+        scale_px_per_m: the level's projection scale [px/m].
+        centre: (2,) float64 the level's image centre [px].
+        light: (3,) float64 the camera-frame light, or None not to relight.
+        normal: (N, 3) float64 joint-frame unit normals (read only with a light).
+        normal_cam: (N, 3) float64 camera-frame unit normals when the template was taken (with a light).
+        gain_range: (lowest, highest) gain, or None to keep ``gain`` and ``bias``.
+
+    Returns:
+        points (N, 3) camera-frame [m], gradient (N, 2) (Ix, Iy) [grey/px], brightness (N,) seen [grey],
+        weight (N,) the template weights with pixels outside the image at 0, expected (N,) the template
+        brightness relit [grey], residual (N,) seen minus gain times expected minus offset [grey]; float64.
+    """
+    relight = light is not None
+    lit = np.zeros(3) if light is None else np.asarray(light, dtype=np.float64)
+    lo, hi = (1.0, 1.0) if gain_range is None else (float(gain_range[0]), float(gain_range[1]))
+    out = _photometric(stack, np.ascontiguousarray(frames), local, part, value, weight, group, gain, bias,
+                       float(scale_px_per_m), float(centre[0]), float(centre[1]), lit, normal, normal_cam, lo, hi,
+                       relight, gain_range is not None)
+    return tuple(out)
+
+
+@njit(cache=True, nogil=True)
+def _robust(residual: Any, weight: Any, scale: Any, source: Any, part: Any, n_parts: int,
+            robust: bool) -> Any:  # pragma: no cover
+    n = residual.shape[0]
+    robust_weight = np.empty(n)
+    evidence = np.zeros(n_parts)
+    part_cost = np.zeros(n_parts)
+    cost = squares = total = inliers = 0.0
+    n_pixels = 0
+    for i in range(n):
+        w, r = weight[i], residual[i]
+        if robust:
+            c = scale[source[i]]
+            r2 = (r / c) ** 2
+            rw = 1.0 / (1.0 + r2)
+            rho = w * 0.5 * c * c * np.log1p(r2)
+        else:
+            rw = 1.0
+            rho = w * 0.5 * r * r
+        robust_weight[i] = w * rw
+        cost += rho
+        squares += w * r * r
+        total += w
+        if rw > 0.5:
+            inliers += w
+        if w > 0.0:
+            n_pixels += 1
+        evidence[part[i]] += w * rw
+        part_cost[part[i]] += rho
+    return robust_weight, cost, squares, total, inliers, n_pixels, evidence, part_cost
+
+
+def robust_sums(
+    residual: NDArray[np.float64], weight: NDArray[np.float64], scale: NDArray[np.float64] | None,
+    source: NDArray[np.intp], part: NDArray[np.intp], n_parts: int,
+) -> tuple[NDArray[np.float64], float, float, float, float, int, NDArray[np.float64], NDArray[np.float64]]:
+    """The Cauchy (Lorentzian) cost of weighted residuals and what the solve and its statistics need of it.
+
+    ``rho(r) = c^2 / 2 log(1 + (r / c)^2)`` with its weight ``1 / (1 + (r / c)^2)``, c per source; without
+    scales, the plain squares (weight 1).
+
+    Args:
+        residual: (N,) float64 [grey].
+        weight: (N,) float64 pixel weights.
+        scale: (S,) float64 the Cauchy scale c of each source [grey], or None for least squares.
+        source: (N,) int each pixel's source.
+        part: (N,) int each pixel's part.
+        n_parts: P.
+
+    Returns:
+        The robust weight times the pixel weight (N,), the cost, the weighted sum of squares, the sum of
+        weights, the weight of the inliers (robust weight over 0.5), the number of pixels of non-zero
+        weight, and per part (P,) the robust weight summed and the cost.
+    """
+    robust = scale is not None
+    c = np.ones(1) if scale is None else np.asarray(scale, dtype=np.float64)
+    rw, cost, squares, total, inliers, n_pixels, evidence, part_cost = _robust(
+        residual, np.ascontiguousarray(weight, dtype=np.float64), c, source, part, n_parts, robust)
+    return rw, float(cost), float(squares), float(total), float(inliers), int(n_pixels), evidence, part_cost
+
+
+@njit(cache=True, nogil=True)
+def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_parts: int,
+           scale: float) -> Any:  # pragma: no cover
+    gram = np.zeros((n_parts, 6, 6))
+    rhs = np.zeros((n_parts, 6))
+    f = np.empty(6)
+    for i in range(points.shape[0]):
+        w = weight[i]
+        if w == 0.0:
+            continue
+        ix, iy = gradient[i, 0], gradient[i, 1]
+        x, y, z = points[i, 0], points[i, 1], points[i, 2]
+        f[0] = scale * (ix * x + iy * y)
+        f[1] = scale * ix
+        f[2] = scale * iy
+        f[3] = -scale * (iy * z)
+        f[4] = scale * (ix * z)
+        f[5] = scale * (iy * x - ix * y)
+        k = part[i]
+        wr = w * residual[i]
+        for a in range(6):
+            wa = w * f[a]
+            rhs[k, a] += f[a] * wr
+            for b in range(a + 1):
+                gram[k, a, b] += wa * f[b]
+    for k in range(n_parts):
+        for a in range(6):
+            for b in range(a):
+                gram[k, b, a] = gram[k, a, b]
+    return gram, rhs
+
+
+def part_grams(
+    points: NDArray[np.float64], gradient: NDArray[np.floating], weight: NDArray[np.float64],
+    residual: NDArray[np.float64], part: NDArray[np.intp], n_parts: int, scale_px_per_m: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per part, ``G^T W G`` and ``G^T W r`` of the pixels' six features (``constraints.normal_equations``).
+
+    A pixel's features are ``s [Ix X + Iy Y, Ix, Iy, -Iy Z, Ix Z, Iy X - Ix Y]``; the pixels may come in any
+    order of parts.
+
+    Args:
+        points: (N, 3) float64 camera-frame surface points [m].
+        gradient: (N, 2) float32 or float64 image gradients (Ix, Iy) [grey/px].
+        weight: (N,) float64 row weights.
+        residual: (N,) float64 residuals [grey].
+        part: (N,) int their parts.
+        n_parts: P.
+        scale_px_per_m: the level's scale s [px/m].
+
+    Returns:
+        (P, 6, 6) float64 Gram matrices and (P, 6) float64 right-hand sides.
+    """
+    gram, rhs = _grams(np.ascontiguousarray(points, dtype=np.float64),
+                       np.ascontiguousarray(gradient, dtype=np.float64),
+                       np.ascontiguousarray(weight, dtype=np.float64),
+                       np.ascontiguousarray(residual, dtype=np.float64), part, n_parts, float(scale_px_per_m))
+    return gram, rhs
+
+
+def warm_up() -> float:
+    """Compile (or load from the cache) every function here on tiny inputs; returns the seconds it took."""
+    start = time.perf_counter()
+    n, part = 4, np.zeros(4, dtype=np.intp)
+    zeros, ones = np.zeros((n, 3)), np.ones(n)
+    photometric_residuals(np.zeros((2, 2, 3), dtype=np.float32), np.zeros((1, 4, 3)), zeros, part, ones, ones, part,
+                          np.ones(1), np.zeros(1), 1.0, np.zeros(2), np.zeros(3), zeros, zeros, (0.5, 2.0))
+    robust_sums(ones, ones, np.ones(1), part, part, 1)
+    part_grams(zeros, zeros[:, :2], ones, ones, part, 1, 1.0)
+    spherical_angles(np.eye(3), np.eye(3), np.eye(3), np.zeros(3), -np.ones(3), np.ones(3))
+    return time.perf_counter() - start
+
+
+def spherical_angles(
+    axes: NDArray[np.float64], offset: NDArray[np.float64], rotation: NDArray[np.float64],
+    previous: NDArray[np.float64], lower: NDArray[np.float64], upper: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """URDF angles (3,) [rad] of a spherical joint group's rotation (see :func:`pintrack.reparam.decompose`).
+
+    Args:
+        axes: (3, 3) float64 the group's axes b_k (columns) in the frame before it.
+        offset: (3, 3) float64 its constant factor P.
+        rotation: (3, 3) float64 the group's rotation in the frame before it.
+        previous: (3,) float64 the angles at the last step [rad].
+        lower: (3,) float64 lower limits [rad].
+        upper: (3,) float64 upper limits [rad].
+    """
+    f = np.float64
+    return np.asarray(_decompose(np.ascontiguousarray(axes, dtype=f), np.ascontiguousarray(offset, dtype=f),
+                                 np.ascontiguousarray(rotation, dtype=f), np.ascontiguousarray(previous, dtype=f),
+                                 np.ascontiguousarray(lower, dtype=f), np.ascontiguousarray(upper, dtype=f)))
+
+
+@njit(cache=True)
+def _product(a: Any, b: Any) -> Any:  # pragma: no cover
+    """(3, 3) a @ b, written out: numba's matrix product goes through BLAS wrappers that take long to compile."""
+    out = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
+    return out
+
+
+@njit(cache=True)
+def _rotation_about(axis: Any, angle: float) -> Any:  # pragma: no cover
+    """As :func:`axis_angle_matrix`, compiled."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * _product(k, k)
+
+
+@njit(cache=True)
+def _angles_rotation(axes: Any, offset: Any, angles: Any) -> Any:  # pragma: no cover
+    """As :func:`group_rotation`, compiled."""
+    r = np.eye(3)
+    for k in range(3):
+        r = _product(r, _rotation_about(axes[:, k], angles[k]))
+    return _product(r, offset)
+
+
+@njit(cache=True)
+def _decompose(axes: Any, offset: Any, rotation: Any, previous: Any, lower: Any,
+               upper: Any) -> Any:  # pragma: no cover
+    b1, b2 = axes[:, 0], axes[:, 1]
+    c = np.empty((3, 3))
+    c[:, 0], c[:, 1] = b1, b2
+    c[0, 2] = b1[1] * b2[2] - b1[2] * b2[1]
+    c[1, 2] = b1[2] * b2[0] - b1[0] * b2[2]
+    c[2, 2] = b1[0] * b2[1] - b1[1] * b2[0]
+    lam = np.sign(axes[0, 2] * c[0, 2] + axes[1, 2] * c[1, 2] + axes[2, 2] * c[2, 2])
+    m = _product(_product(_product(c.T, rotation), offset.T), c)
+    s2 = min(max(m[0, 2], -1.0), 1.0)
+    cands = np.empty((2, 3))
+    n = 2
+    if abs(s2) > 1.0 - 1e-10:
+        # Rx(q1) Ry(+pi/2) Rz(c) has row 1 = (sin(c + q1), cos(c + q1), 0) and Rx(q1) Ry(-pi/2) Rz(c) has
+        # (sin(c - q1), cos(c - q1), 0), with c = lam q3: only that sum or difference is defined.
+        combo = np.arctan2(m[1, 0], m[1, 1])
+        q1 = previous[0]
+        cands[0, 0], cands[0, 1] = q1, np.arcsin(s2)
+        cands[0, 2] = lam * (combo - q1 if s2 > 0 else combo + q1)
+        n = 1
+    else:
+        q2a = np.arcsin(s2)
+        for j in range(2):
+            q2 = q2a if j == 0 else np.pi - q2a
+            cb = np.cos(q2)
+            cands[j, 0] = np.arctan2(-m[1, 2] / cb, m[2, 2] / cb)
+            cands[j, 1] = q2
+            cands[j, 2] = lam * np.arctan2(-m[0, 1] / cb, m[0, 0] / cb)
+    best = np.empty(3)
+    best_cost = np.inf
+    inside = True
+    for j in range(n):
+        cand = np.empty(3)
+        over = moved = 0.0
+        for k in range(3):  # the 2 pi copy nearest previous
+            cand[k] = previous[k] + (cands[j, k] - previous[k] + np.pi) % (2 * np.pi) - np.pi
+            over += max(lower[k] - cand[k], 0.0) + max(cand[k] - upper[k], 0.0)
+            moved += (cand[k] - previous[k]) ** 2
+        cost = 100.0 * over + moved
+        if cost < best_cost:
+            best, best_cost, inside = cand, cost, over == 0.0
+    if inside:
+        return best
+    for k in range(3):
+        best[k] = min(max(best[k], lower[k]), upper[k])
+    return _nearest_within_limits(axes, offset, rotation, best, lower, upper)
+
+
+@njit(cache=True)
+def _least_squares(jac: Any, r: Any, free: Any) -> Any:  # pragma: no cover
+    """(3,) the step of least norm minimising ``|jac step + r|`` over the ``free`` coordinates, the others 0.
+
+    The normal equations with a ridge of 1e-12 of their trace, solved by Gauss-Jordan: near the singularity
+    q1 and q3 move the rotation alike and the equations are nearly singular, where the ridge gives the
+    least-norm step (as an SVD would). Written in scalars, as the rest of this compiled code: numba's array
+    expressions and LAPACK wrappers took it half a minute to compile.
+    """
+    a = np.zeros((3, 4))
+    trace = 0.0
+    for i in range(3):
+        for j in range(3):
+            if free[i] and free[j]:
+                for k in range(9):
+                    a[i, j] += jac[k, i] * jac[k, j]
+        if free[i]:
+            for k in range(9):
+                a[i, 3] -= jac[k, i] * r[k]
+            trace += a[i, i]
+    for i in range(3):
+        a[i, i] += 1e-12 * trace if free[i] else 1.0  # a held coordinate: the row 1 * step = 0
+    for i in range(3):  # symmetric positive definite: no pivoting needed
+        d = a[i, i]
+        for j in range(4):
+            a[i, j] /= d
+        for k in range(3):
+            if k != i:
+                f = a[k, i]
+                for j in range(4):
+                    a[k, j] -= f * a[i, j]
+    step = np.zeros(3)
+    for i in range(3):
+        step[i] = a[i, 3] if free[i] else 0.0
+    return step
+
+
+@njit(cache=True)
+def _distance2(rot: Any, target: Any) -> float:  # pragma: no cover
+    """The squared Frobenius distance of two (3, 3) rotations."""
+    d = 0.0
+    for i in range(3):
+        for j in range(3):
+            d += (rot[i, j] - target[i, j]) ** 2
+    return d
+
+
+@njit(cache=True)
+def _nearest_within_limits(axes: Any, offset: Any, rotation: Any, start: Any, lower: Any,
+                           upper: Any) -> Any:  # pragma: no cover
+    """Angles within the limits whose rotation is nearest ``rotation``: projected Gauss-Newton on the rotation."""
+    lo = np.empty(3)
+    a = np.empty(3)
+    for k in range(3):
+        lo[k] = min(lower[k], upper[k] - 1e-9)
+        a[k] = min(max(start[k], lo[k]), upper[k])
+    r_rot = _angles_rotation(axes, offset, a)
+    cost = _distance2(r_rot, rotation)
+    jac = np.empty((9, 3))
+    r = np.empty(9)
+    free = np.empty(3, dtype=np.bool_)
+    for _ in range(15):
+        # d/dq_k of E(b1 q1) E(b2 q2) E(b3 q3) P is [c_k]x R with c_k = E(b1 q1)..E(b_{k-1} q_{k-1}) b_k
+        turn = np.eye(3)
+        for k in range(3):
+            c = np.empty(3)
+            for i in range(3):
+                c[i] = turn[i, 0] * axes[0, k] + turn[i, 1] * axes[1, k] + turn[i, 2] * axes[2, k]
+            skew = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+            d = _product(skew, r_rot)
+            for i in range(9):
+                jac[i, k] = d[i // 3, i % 3]
+            turn = _product(turn, _rotation_about(axes[:, k], a[k]))
+        for i in range(9):
+            r[i] = r_rot[i // 3, i % 3] - rotation[i // 3, i % 3]
+        # coordinates held at a bound with the step pushing outwards are fixed for this step
+        for k in range(3):
+            free[k] = True
+        step = _least_squares(jac, r, free)
+        n_free = 0
+        for k in range(3):
+            free[k] = not ((a[k] <= lo[k] and step[k] < 0) or (a[k] >= upper[k] and step[k] > 0))
+            n_free += free[k]
+        if n_free == 0:
+            break
+        step = _least_squares(jac, r, free)
+        trial = np.empty(3)
+        for k in range(3):
+            trial[k] = min(max(a[k] + step[k], lo[k]), upper[k])
+        t_rot = _angles_rotation(axes, offset, trial)
+        t_cost = _distance2(t_rot, rotation)
+        if t_cost >= cost - 1e-18:
+            break
+        a, cost, r_rot = trial, t_cost, t_rot
+    return a

@@ -1,0 +1,112 @@
+import numpy as np
+import pytest
+
+from pintrack.camera import Camera
+from pintrack.image import pyramid
+from pintrack.kernels import photometric_residuals, robust_sums
+from pintrack.lighting import relit
+from pintrack.tracker import TrackerOptions
+
+
+def _grid_points(cam: Camera, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """(N, 3) camera-frame points [m] that project to the centres of the pixels (rows, cols), at depth 0."""
+    return cam.unproject(np.stack([cols + 0.5, rows + 0.5], axis=1))
+
+
+def _identity_frames(n_parts: int) -> np.ndarray:
+    """(P, 4, 3) joint frames at the camera frame: [p, 1] @ F = p."""
+    return np.repeat(np.vstack([np.eye(3), np.zeros((1, 3))])[None], n_parts, axis=0)
+
+
+def test_the_samples_and_points_are_those_of_the_level_and_the_frames():
+    """Points carried by their part's frame and projected; the frame sampled there as ``Level.sample`` does."""
+    rng = np.random.default_rng(3)
+    img = pyramid(rng.uniform(0, 255, (48, 64)).astype(np.float32), 1)[0]
+    cam = Camera(64, 48, 100.0)
+    n = 500
+    part = np.sort(rng.integers(0, 3, n))
+    local = np.concatenate([rng.uniform(-0.3, 0.3, (n, 1)), rng.uniform(-0.25, 0.25, (n, 1)),
+                            rng.uniform(-0.1, 0.1, (n, 1))], axis=1)
+    rot = [np.linalg.qr(rng.normal(size=(3, 3)))[0] for _ in range(3)]
+    origin = rng.uniform(-0.02, 0.02, (3, 3))
+    frames = np.stack([np.vstack([r.T, o]) for r, o in zip(rot, origin, strict=True)])
+    ones = np.ones(n)
+    pts, grad, seen, w, expected, res = photometric_residuals(
+        img.stack, frames, local, part, ones, ones, part, np.ones(3), np.zeros(3), cam.scale_px_per_m, cam.centre,
+        None, np.zeros((n, 3)), np.zeros((n, 3)), None)
+    want = np.einsum("nj,nij->ni", local, np.stack(rot)[part]) + origin[part]
+    assert np.allclose(pts, want, atol=1e-12)
+    samp, inside = img.sample(cam.project(want))
+    assert 0 < inside.sum() < n  # some points fall off the image, with weight 0
+    assert np.array_equal(w > 0, inside)
+    # the same bilinear samples as OpenCV's remap, to its single precision, inside the image and out
+    assert np.allclose(seen, samp[:, 0], atol=1e-3) and np.allclose(grad, samp[:, 1:], atol=1e-3)
+    assert np.allclose(res, seen - 1.0) and np.array_equal(expected, ones)
+
+
+def test_the_brightness_fit_recovers_shading_and_cannot_fade_a_mismatch():
+    """Within the gain range a part's gain and offset are found exactly; a part whose pixels no longer match its
+    template (slid off its texture) cannot fade the template's contrast below the range to hide it."""
+    rng = np.random.default_rng(5)
+    cam = Camera(20, 20, 100.0)
+    rows, cols = np.divmod(np.arange(400), 20)
+    part = np.repeat([0, 1], 200)
+    value = rng.uniform(40, 200, 400)
+    frame = np.where(part == 0, 0.8 * value + 10.0, rng.uniform(40, 200, 400))  # part 1: unrelated pixels
+    stack = np.zeros((20, 20, 3), dtype=np.float32)
+    stack[rows, cols, 0] = frame
+    low, high = TrackerOptions().gain_range
+    gain, bias = np.ones(2), np.zeros(2)
+    ones = np.ones(400)
+    *_, res = photometric_residuals(stack, _identity_frames(2), _grid_points(cam, rows, cols), part, value, ones,
+                                    part, gain, bias, 100.0, cam.centre, None, np.zeros((400, 3)),
+                                    np.zeros((400, 3)), (low, high))
+    assert gain[0] == pytest.approx(0.8, abs=2e-3) and bias[0] == pytest.approx(10.0, abs=0.5)
+    assert gain[1] == pytest.approx(low)  # the unconstrained fit is near 0 (no correlation)
+    assert np.allclose(res, frame - (gain[part] * value + bias[part]), atol=1e-3)  # float32 frame
+    faded = frame[part == 1] - np.mean(frame[part == 1])  # what a free gain of 0 would leave
+    assert np.std(res[part == 1]) > 1.15 * np.std(faded)  # with a floor of 0.5 it would be 1.12
+
+
+def test_the_template_is_relit_for_its_normals_turn():
+    rng = np.random.default_rng(8)
+    n = 300
+    cam = Camera(20, 15, 100.0)
+    rows, cols = np.divmod(np.arange(n), 20)
+    normal = rng.normal(size=(n, 3))
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    then = rng.normal(size=(n, 3))
+    then /= np.linalg.norm(then, axis=1, keepdims=True)
+    turn = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    frames = _identity_frames(1)
+    frames[0, :3] = turn.T
+    local = _grid_points(cam, rows, cols) @ turn  # lands on the pixel centres after the turn
+    value = rng.uniform(40, 200, n)
+    light = np.array([0.3, -0.5, -0.8])
+    part = np.zeros(n, dtype=np.intp)
+    _, _, _, _, expected, _ = photometric_residuals(
+        np.zeros((15, 20, 3), dtype=np.float32), frames, local, part, value, np.ones(n), part, np.ones(1),
+        np.zeros(1), 100.0, cam.centre, light, normal, then, None)
+    assert np.allclose(expected, relit(value, then, normal @ turn.T, light))
+
+
+def test_the_robust_sums_are_the_cauchy_cost_and_its_weights():
+    rng = np.random.default_rng(2)
+    n = 1000
+    res = rng.standard_t(2, n) * 10
+    w = rng.uniform(0, 1, n) * (rng.uniform(size=n) > 0.1)
+    source = rng.integers(0, 2, n)
+    part = rng.integers(0, 5, n)
+    scale = np.array([12.0, 30.0])
+    rw, cost, sq, total, inl, npx, evidence, part_cost = robust_sums(res, w, scale, source, part, 5)
+    c = scale[source]
+    r2 = (res / c) ** 2
+    rho = w * 0.5 * c**2 * np.log1p(r2)
+    assert np.allclose(rw, w / (1 + r2)) and cost == pytest.approx(rho.sum())
+    assert sq == pytest.approx(np.sum(w * res**2)) and total == pytest.approx(w.sum()) and npx == np.sum(w > 0)
+    assert inl == pytest.approx(np.sum(w * (1 / (1 + r2) > 0.5)))
+    assert np.allclose(evidence, np.bincount(part, w / (1 + r2), 5))
+    assert np.allclose(part_cost, np.bincount(part, rho, 5))
+    # without scales, plain least squares
+    rw, cost, *_ = robust_sums(res, w, None, source, part, 5)
+    assert np.array_equal(rw, w) and cost == pytest.approx(np.sum(0.5 * w * res**2))
