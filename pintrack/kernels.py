@@ -8,7 +8,7 @@ compiled passes instead (about 0.5 ms against 1.2 ms for the numpy code it repla
 gain and offset, the robust cost). The decomposition of a spherical joint's rotation into its URDF angles
 (:func:`pintrack.reparam.decompose`), called at every step for every re-parametrised joint, is here too.
 
-Everything compiles on first use (about ten seconds, once: numba's ``cache=True`` keeps the machine code
+Everything compiles on first use (10-15 s, once: numba's ``cache=True`` keeps the machine code
 beside this file, or under the user's cache directory where that is not writable); :func:`warm_up` does it
 ahead of a timed run. The compiled code is written in scalars: numba's array expressions and its LAPACK
 wrappers took it half a minute to compile.
