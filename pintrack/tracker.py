@@ -488,7 +488,12 @@ def _blas_limit(threads: int) -> AbstractContextManager[object]:
 
 def _joint_frames(body: Body, data: pin.Data) -> _Frames:
     """The joint frames (:data:`_Frames`) of every part, as ``data`` holds them."""
-    return body.part_frames(data)[:, :3, :].transpose(0, 2, 1)
+    return _as_factors(body.part_frames(data))
+
+
+def _as_factors(placements: NDArray[np.float64]) -> _Frames:
+    """The joint frames (:data:`_Frames`) of the (P, 4, 4) placements of :meth:`Body.part_frames`."""
+    return placements[:, :3, :].transpose(0, 2, 1)
 
 
 def _by_part(part: NDArray[np.intp], rows: NDArray[np.float64], factors: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -1149,7 +1154,7 @@ class Tracker:
         motion = motion_model(body, data, pose.q, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
         cam = self._camera(level, pose)
         placements = body.part_frames(data)
-        frames = placements[:, :3, :].transpose(0, 2, 1)  # as _joint_frames
+        frames = _as_factors(placements)
         n_parts = len(body.parts)
         light = self._light if opts.photometric and opts.lighting else None
         pts, samp_grad, val, w, value, res = photometric_residuals(
