@@ -1,4 +1,4 @@
-"""The tracker's compiled code (numba): the photometric evaluation's per-pixel loops, and a joint's angles.
+"""The tracker's compiled code (numba): the photometric evaluation's and the rasteriser's loops, a joint's angles.
 
 At the few thousand pixels of a template, numpy's per-call overhead, not its arithmetic, was most of an
 evaluation's cost: thirty-odd array operations, each a pass over every pixel. The evaluation here is three
@@ -6,7 +6,9 @@ compiled passes instead (about 0.5 ms against 1.2 ms for the numpy code it repla
 131_01 rendering at 320x240). What they compute is spelled out in :mod:`pintrack.constraints` (the rows of
 [A | B]), :mod:`pintrack.lighting` (the relighting) and :class:`pintrack.tracker.Tracker` (the brightness
 gain and offset, the robust cost). The decomposition of a spherical joint's rotation into its URDF angles
-(:func:`pintrack.reparam.decompose`), called at every step for every re-parametrised joint, is here too.
+(:func:`pintrack.reparam.decompose`), called at every step for every re-parametrised joint, is here too, and
+the z-buffer loop of :func:`pintrack.raster.rasterize` (0.4 ms a full frame against 1.8 ms in numpy, which
+made a dozen full-frame temporaries per part).
 
 Everything compiles on first use (10-15 s, once: numba's ``cache=True`` keeps the machine code
 beside this file, or under the user's cache directory where that is not writable); :func:`warm_up` does it
@@ -261,6 +263,70 @@ def part_grams(
     return gram, rhs
 
 
+@njit(cache=True, nogil=True)
+def _raster(height: int, width: int, scale: float, cx: float, cy: float, centres: Any, quadrics: Any,
+            boxes: Any) -> Any:  # pragma: no cover
+    depth = np.full((height, width), np.inf)
+    part_id = np.full((height, width), -1, dtype=np.int16)
+    points = np.zeros((height, width, 3))
+    normal_z = np.zeros((height, width), dtype=np.float32)
+    for k in range(centres.shape[0]):
+        m = quadrics[k]
+        c0, c1, c2 = centres[k, 0], centres[k, 1], centres[k, 2]
+        qa = m[2, 2]
+        for v in range(boxes[k, 2], boxes[k, 3]):
+            y = (v + 0.5 - cy) / scale
+            dy = y - c1
+            for u in range(boxes[k, 0], boxes[k, 1]):
+                x = (u + 0.5 - cx) / scale
+                dx = x - c0
+                # the operations in the order of the numpy code this replaced, so the same pixels are hit
+                qb = m[0, 2] * dx + m[1, 2] * dy
+                qc = m[0, 0] * (dx * dx) + 2.0 * m[0, 1] * dx * dy + m[1, 1] * (dy * dy) - 1.0
+                disc = qb * qb - qa * qc
+                if disc < 0.0:
+                    continue
+                t = (-qb - np.sqrt(disc)) / qa
+                z = c2 + t
+                if not z < depth[v, u]:
+                    continue
+                depth[v, u] = z
+                part_id[v, u] = k
+                points[v, u, 0] = x
+                points[v, u, 1] = y
+                points[v, u, 2] = z
+                n0 = m[0, 0] * dx + m[0, 1] * dy + m[0, 2] * t
+                n1 = m[1, 0] * dx + m[1, 1] * dy + m[1, 2] * t
+                n2 = m[2, 0] * dx + m[2, 1] * dy + m[2, 2] * t
+                normal_z[v, u] = n2 / np.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    return part_id, points, normal_z
+
+
+def raster_ellipsoids(
+    height: int, width: int, scale_px_per_m: float, centre: NDArray[np.float64], centres: NDArray[np.float64],
+    quadrics: NDArray[np.float64], boxes: NDArray[np.intp],
+) -> tuple[NDArray[np.int16], NDArray[np.float64], NDArray[np.float32]]:
+    """The z-buffered rasterisation of :func:`pintrack.raster.rasterize`, at pixel centres.
+
+    Args:
+        height: image rows H.
+        width: image columns W.
+        scale_px_per_m: the projection scale [px/m].
+        centre: (2,) float64 the image centre [px].
+        centres: (P, 3) float64 camera-frame ellipsoid centres [m].
+        quadrics: (P, 3, 3) float64 each ellipsoid's M = R diag(1/a^2) R^T [1/m^2].
+        boxes: (P, 4) int each ellipsoid's pixel box (u0, u1, v0, v1), clipped to the image (empty to skip).
+
+    Returns:
+        part_id (H, W) int16 (-1 for background), points (H, W, 3) float64 camera-frame [m], normal_z (H, W)
+        float32 the z component of the outward unit normal.
+    """
+    out = _raster(int(height), int(width), float(scale_px_per_m), float(centre[0]), float(centre[1]),
+                  np.ascontiguousarray(centres, dtype=np.float64), np.ascontiguousarray(quadrics, dtype=np.float64),
+                  np.ascontiguousarray(boxes, dtype=np.intp))
+    return out[0], out[1], out[2]
+
+
 def warm_up() -> float:
     """Compile (or load from the cache) every function here on tiny inputs; returns the seconds it took."""
     start = time.perf_counter()
@@ -271,6 +337,7 @@ def warm_up() -> float:
     robust_sums(ones, ones, np.ones(1), part, part, 1)
     part_grams(zeros, zeros[:, :2], ones, ones, part, 1, 1.0)
     spherical_angles(np.eye(3), np.eye(3), np.eye(3), np.zeros(3), -np.ones(3), np.ones(3))
+    raster_ellipsoids(2, 2, 1.0, np.ones(2), np.zeros((1, 3)), np.eye(3)[None], np.array([[0, 2, 0, 2]]))
     return time.perf_counter() - start
 
 

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pintrack.camera import Camera
+from pintrack.kernels import raster_ellipsoids
 
 
 @dataclass(frozen=True)
@@ -56,48 +57,19 @@ def rasterize(
     h, w = camera.height, camera.width
     s = camera.scale_px_per_m
     cx, cy = camera.centre
-    depth = np.full((h, w), np.inf)
-    part_id = np.full((h, w), -1, dtype=np.int16)
-    points = np.zeros((h, w, 3))
-    normal_z = np.zeros((h, w), dtype=np.float32)
-    for k in range(len(centres)):
+    n = len(centres)
+    boxes = np.zeros((n, 4), dtype=np.intp)
+    quadrics = np.zeros((n, 3, 3))
+    for k in range(n):
         c, r, a = centres[k], rotations[k], semi_axes[k]
         ext = ellipse_extent(r, a)
         u0 = int(np.floor(s * (c[0] - ext[0]) + cx))
         u1 = int(np.ceil(s * (c[0] + ext[0]) + cx))
         v0 = int(np.floor(s * (c[1] - ext[1]) + cy))
         v1 = int(np.ceil(s * (c[1] + ext[1]) + cy))
-        u0, v0, u1, v1 = max(u0, 0), max(v0, 0), min(u1, w), min(v1, h)
-        if u0 >= u1 or v0 >= v1:
-            continue
-        m = (r / a**2) @ r.T
-        xs = (np.arange(u0, u1) + 0.5 - cx) / s
-        ys = (np.arange(v0, v1) + 0.5 - cy) / s
-        dx = (xs - c[0])[None, :]
-        dy = (ys - c[1])[:, None]
-        qa = m[2, 2]
-        qb = m[0, 2] * dx + m[1, 2] * dy
-        qc = m[0, 0] * dx**2 + 2 * m[0, 1] * dx * dy + m[1, 1] * dy**2 - 1.0
-        disc = qb**2 - qa * qc
-        inside = disc >= 0
-        if not inside.any():
-            continue
-        t = (-qb - np.sqrt(np.where(inside, disc, 0.0))) / qa
-        z = c[2] + t
-        win = depth[v0:v1, u0:u1]
-        take = inside & (z < win)
-        if not take.any():
-            continue
-        win[take] = z[take]
-        part_id[v0:v1, u0:u1][take] = k
-        pts = points[v0:v1, u0:u1]
-        pts[..., 0][take] = np.broadcast_to(xs[None, :], take.shape)[take]
-        pts[..., 1][take] = np.broadcast_to(ys[:, None], take.shape)[take]
-        pts[..., 2][take] = z[take]
-        # outward normal is M (x - c); its z component over its norm
-        d = np.stack([np.broadcast_to(dx, take.shape)[take], np.broadcast_to(dy, take.shape)[take], t[take]])
-        n = m @ d
-        normal_z[v0:v1, u0:u1][take] = (n[2] / np.linalg.norm(n, axis=0)).astype(np.float32)
+        boxes[k] = max(u0, 0), min(u1, w), max(v0, 0), min(v1, h)
+        quadrics[k] = (r / a**2) @ r.T
+    part_id, points, normal_z = raster_ellipsoids(h, w, s, np.array([cx, cy]), centres, quadrics, boxes)
     return Raster(part_id=part_id, points=points, normal_z=normal_z)
 
 

@@ -19,6 +19,28 @@ def test_sphere_area_depth_and_occlusion():
     assert back.sum() < np.pi * 30**2 * 0.9  # occluded part
 
 
+def test_a_turned_ellipsoid_is_its_silhouette_and_its_near_surface():
+    rng = np.random.default_rng(3)
+    rot, _ = np.linalg.qr(rng.standard_normal((3, 3)))
+    centre, semi = np.array([0.05, -0.02, 2.0]), np.array([0.3, 0.15, 0.1])
+    cam = Camera(160, 120, 200.0)
+    ras = rasterize(cam, centre[None], rot[None], semi[None])
+    quadric = (rot / semi**2) @ rot.T
+    # pixel centres inside the projected ellipse (covariance R diag(a^2) R^T, its XY block) are the part's
+    cov = ((rot * semi**2) @ rot.T)[:2, :2]
+    v, u = np.mgrid[0:120, 0:160]
+    xy = np.stack([(u + 0.5 - cam.centre[0]) / 200.0, (v + 0.5 - cam.centre[1]) / 200.0], axis=-1) - centre[:2]
+    level = np.einsum("...i,ij,...j->...", xy, np.linalg.inv(cov), xy)
+    clear = np.abs(level - 1) > 1e-9
+    assert np.array_equal((ras.part_id == 0)[clear], (level <= 1)[clear]) and (ras.part_id == 0).sum() > 500
+    # each point is on the surface, on the near side, with the normal's z the quadric gradient's
+    d = ras.points[ras.part_id == 0] - centre
+    assert np.allclose(np.einsum("ni,ij,nj->n", d, quadric, d), 1.0, atol=1e-9)
+    grad = d @ quadric
+    assert np.all(grad[:, 2] <= 1e-12)
+    assert np.allclose(ras.normal_z[ras.part_id == 0], grad[:, 2] / np.linalg.norm(grad, axis=1), atol=1e-6)
+
+
 def test_parts_outside_the_image_are_clipped():
     cam = Camera(100, 80, 100.0)
     ras = rasterize(cam, np.array([[0.55, 0.0, 2.0], [5.0, 5.0, 2.0]]), np.repeat(np.eye(3)[None], 2, 0),
