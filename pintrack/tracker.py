@@ -1024,11 +1024,13 @@ class Tracker:
         pts = ras.points[rows, cols]
         local = np.empty_like(pts)
         normal = np.empty_like(pts)
-        for k in np.unique(part):
-            sel = part == k
-            m = self._data.oMi[body.parts[k].joint_id]
-            local[sel] = (pts[sel] - m.translation) @ m.rotation
-            normal[sel] = body.parts[k].normals(local[sel])
+        bounds = np.searchsorted(part, np.arange(len(body.parts) + 1))
+        for k in range(len(body.parts)):
+            a, b = int(bounds[k]), int(bounds[k + 1])
+            if b > a:
+                m = self._data.oMi[body.parts[k].joint_id]
+                local[a:b] = (pts[a:b] - m.translation) @ m.rotation
+                normal[a:b] = body.parts[k].normals(local[a:b])
         normal_cam = _world_normals(_joint_frames(body, self._data), part, normal)
         samp = img.at_pixels(rows, cols).astype(np.float64)
         w = np.clip(-ras.normal_z[rows, cols], 0, 1).astype(np.float64)
