@@ -394,7 +394,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--body", default=None, help=body_help)
     t.add_argument("--method", choices=list(PRESETS), default="pintrack",
                    help="pintrack (robust, coarse-to-fine, anchored); fast: the same with half the iterations "
-                   "at full resolution (less accurate, about two fifths faster); flow: pintrack started from dense "
+                   "at full resolution (less accurate, not always faster); flow: pintrack started from dense "
                    "optical flow's prediction (for real video: fast limbs, plain clothes); paper: one linear solve "
                    "per frame")
     set_help = ("set a TrackerOptions field, e.g. --set recall=true --set gain_range=0.5,2 (repeatable; a "

@@ -268,10 +268,12 @@ class TrackerOptions:
     def flow(cls) -> TrackerOptions:
         """For real video: each frame starts from the pose that dense optical flow (DIS) predicts.
 
-        On the real clips of ../shared/data/video (fast hands, plain clothes) this cuts the elbow and wrist
-        error by about a third. On 96 seeded synthetic renderings it does worse than the default (geometric
-        mean of the median errors 2.70 against 2.42 px: better on 131_02 and 131_03, worse on Tai Chi, 131_01
-        and the Xsens body), at about two thirds of its speed (BENCHMARKS.md).
+        On the real clips of ../shared/data/video (fast hands, plain clothes) it took the elbow and wrist
+        error from 0.460 / 0.250 / 0.345 to 0.306 / 0.238 / 0.135 shoulder widths (book / sister / walk, at
+        aeb5ed6). On 96 seeded synthetic renderings it did worse than the default (geometric mean of the
+        median errors 2.70 against 2.42 px: better on 131_02 and 131_03, worse on Tai Chi, 131_01 and the
+        Xsens body). At aeb5ed6 it runs at about the default's speed
+        (BENCHMARKS.md).
         Every spherical joint is re-parametrised at every step here: on those clips (with the model below
         at weight 1) that gave 0.315 / 0.245 / 0.204 shoulder widths against 0.277 / 0.351 / 0.261 with
         the default 60-degree rule.
@@ -297,11 +299,11 @@ class TrackerOptions:
 
     @classmethod
     def fast(cls) -> TrackerOptions:
-        """Four Gauss-Newton iterations at full resolution instead of eight: faster, less accurate.
+        """Four Gauss-Newton iterations at full resolution instead of eight: less accurate, not always faster.
 
-        Tai Chi runs at about 57 frames per second end to end at 320x240 against 46 (28 against 23.5 at
-        640x480); on the 96 renderings of ``fine_iterations`` the median error was about a quarter higher
-        (measured with the wider gain range of before).
+        On the bench's four renderings at aeb5ed6 (90 frames, 320x240) the median error was higher on all
+        four (1.18 / 2.63 / 2.68 / 2.10 against 1.13 / 1.22 / 2.29 / 1.88 px), at 0.9-1.6 times the
+        default's fps: a limb it loses costs restarts and searches (BENCHMARKS.md).
         """
         return cls(fine_iterations=0)
 
