@@ -272,8 +272,7 @@ class TrackerOptions:
         error from 0.460 / 0.250 / 0.345 to 0.306 / 0.238 / 0.135 shoulder widths (book / sister / walk, at
         aeb5ed6). On 96 seeded synthetic renderings it did worse than the default (geometric mean of the
         median errors 2.70 against 2.42 px: better on 131_02 and 131_03, worse on Tai Chi, 131_01 and the
-        Xsens body). At aeb5ed6 it runs at about the default's speed
-        (BENCHMARKS.md).
+        Xsens body). At aeb5ed6 it runs at about the default's speed (BENCHMARKS.md).
         Every spherical joint is re-parametrised at every step here: on those clips (with the model below
         at weight 1) that gave 0.315 / 0.245 / 0.204 shoulder widths against 0.277 / 0.351 / 0.261 with
         the default 60-degree rule.
@@ -1026,7 +1025,7 @@ class Tracker:
         pts = ras.points[rows, cols]
         local = np.empty_like(pts)
         normal = np.empty_like(pts)
-        bounds = np.searchsorted(part, np.arange(len(body.parts) + 1))
+        bounds = np.searchsorted(part, np.arange(len(body.parts) + 1))  # part is sorted: each part a slice
         for k in range(len(body.parts)):
             a, b = int(bounds[k]), int(bounds[k + 1])
             if b > a:
