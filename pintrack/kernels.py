@@ -443,8 +443,7 @@ def _least_squares(jac: Any, r: Any, free: Any) -> Any:  # pragma: no cover
 
     The normal equations with a ridge of 1e-12 of their trace, solved by Gauss-Jordan: near the singularity
     q1 and q3 move the rotation alike and the equations are nearly singular, where the ridge gives the
-    least-norm step (as an SVD would). Written in scalars, as the rest of this compiled code: numba's array
-    expressions and LAPACK wrappers took it half a minute to compile.
+    least-norm step (as an SVD would).
     """
     a = np.zeros((3, 4))
     trace = 0.0
