@@ -115,6 +115,24 @@ class BackgroundMosaic:
         return np.where(known, evidence, 0.0).astype(np.float32)
 
 
+def distance_outside(evidence: NDArray[np.float32], cap_px: float) -> NDArray[np.float32]:
+    """(H, W) float32 each pixel's distance to the nearest pixel not held to be background [px], at most ``cap_px``.
+
+    A pixel is held to be background where its evidence (:meth:`BackgroundMosaic.foreground`) is negative;
+    where the mosaic never saw the background (evidence 0) it is not, so a place the background says nothing
+    about costs nothing. The background is closed by 5 px first: some of the performer's pixels match the
+    background behind them by chance, and those holes would otherwise give the body's interior distances of
+    a pixel or two.
+
+    Args:
+        evidence: (H, W) float32 foreground evidence in [-1, 1].
+        cap_px: the largest distance reported [px] (beyond it a pixel is as far as can be told).
+    """
+    kernel = np.ones((5, 5), np.uint8)
+    held = cv2.dilate(cv2.erode((evidence < 0).astype(np.uint8), kernel, borderValue=1), kernel, borderValue=0)
+    return np.minimum(cv2.distanceTransform(held, cv2.DIST_L2, 3), cap_px).astype(np.float32)
+
+
 def _moved(grey: NDArray[np.float32], shift: NDArray[np.float64]) -> NDArray[np.float32]:
     """(H, W) float32 ``grey`` moved by ``shift`` (2,) [px]: what the next frame's background would show."""
     h, w = grey.shape

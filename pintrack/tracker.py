@@ -22,14 +22,14 @@ import pinocchio as pin
 from numpy.typing import NDArray
 from threadpoolctl import ThreadpoolController
 
-from pintrack.background import BackgroundMosaic
+from pintrack.background import BackgroundMosaic, distance_outside
 from pintrack.body import Body
 from pintrack.camera import Camera
 from pintrack.constraints import MotionModel, motion_model, normal_equations, pixel_flow
 from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
-from pintrack.kernels import photometric_residuals, robust_sums
+from pintrack.kernels import outside_rows, photometric_residuals, robust_sums
 from pintrack.lighting import light_step
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
@@ -217,6 +217,20 @@ class TrackerOptions:
             seeded 90-frame renderings (those of ``search_coverage``) the geometric mean of the median errors /
             mean error / mean worst frame went 1.51 / 2.47 / 8.31 -> 1.44 / 2.36 / 8.18 px (55 renderings
             meeting the core issue's bars against 56; the median lower on 32, higher on 23; BENCHMARKS.md).
+        foreground_weight: weight of the silhouette term in the solve: each last-frame template pixel costs as
+            much for lying over the background as a photometric residual of sqrt(weight) grey per pixel of its
+            distance to the nearest foreground (Cauchy, scale ``_OUTSIDE_SCALE_PX`` at full resolution), the
+            foreground judged against the mosaic ``search_coverage`` keeps (0: off; nothing without the
+            mosaic). Its rows join the photometric ones in the normal equations and its cost the photometric
+            cost, so every step, restart and chain choice weighs it (see :meth:`Tracker._outside_rows`). The
+            first-frame model's pixels do not take part (they lie where the last frame's do). A limb that
+            slides off its pixels over a few frames (the core issue's worst frames) first leaves part of
+            itself over the background, where its photometric residuals are outliers the Cauchy weights
+            ignore; this term still pulls. On the held-out seeds 40-52 of Tai Chi and the CMU clips (52
+            90-frame renderings) the geometric mean of the median errors / mean error / mean worst frame
+            went 1.79 / 2.89 / 10.85 -> 1.66 / 2.73 / 9.67 px (27 renderings meeting the core issue's bars
+            against 20; the median lower on 33), and weight 20 did better than 50 on 13 renderings of seeds 0-7. It costs
+            about a sixth of the speed (BENCHMARKS.md, "The silhouette term").
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
@@ -262,6 +276,7 @@ class TrackerOptions:
     search_min_seen: float = 0.15
     search_coverage: float = 1.0
     restart_coverage: float = 0.1
+    foreground_weight: float = 20.0
     blas_threads: int = 1
 
     @classmethod
@@ -355,6 +370,7 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
     "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0),
     "search_coverage": (0.0, np.inf), "restart_coverage": (0.0, 2.0), "blas_threads": (0, np.inf),
+    "foreground_weight": (0.0, np.inf),
 }
 # a restart whose chain the coverage chose keeps it unless the rest of the body then costs this much more: the
 # rest is the base's, re-solved, and differs from it by chance (0.84-1.003 times on the core issue's 131_01
@@ -364,6 +380,10 @@ _COVERED_TOLERANCE = 1.01
 # part is on its own pixels (a chain all so is remembered, and a lost chain's part so keeps its last-frame
 # pixels in the judgement of the search), above the second it has slipped (its chain is lost)
 _SHARE_HELD, _SHARE_LOST = 0.2, 0.5
+# the silhouette term (TrackerOptions.foreground_weight): its Cauchy scale and the farthest a pixel is seen to
+# lie from the foreground, at full resolution [px] (halved per coarser level). A pixel farther than the cap has
+# no gradient: the term steers a part back onto the performer it has begun to slide off, it does not find it
+_OUTSIDE_SCALE_PX, _OUTSIDE_CAP_PX = 3.0, 12.0
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
 # the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
 # the tracker, whose solve refines what the search finds, 60 / 60 / 4 did as well as 100 / all / 6 at a
@@ -397,7 +417,7 @@ class _Linearisation(NamedTuple):
 class _Evaluation(NamedTuple):
     """What :meth:`Tracker._evaluate` finds at one pose and level."""
 
-    cost: float  # the robust photometric cost
+    cost: float  # the robust photometric cost, with the silhouette term's (foreground_weight)
     stats: _Stats
     cam: Camera
     part_cost: NDArray[np.float64]  # (P,) the cost's share of each part
@@ -594,6 +614,7 @@ class Tracker:
         self._bg_share = np.zeros(len(body.parts))  # (P,) share of each part's last-frame pixels the background owns
         self._mosaic: BackgroundMosaic | None = None  # the background seen so far (search_coverage), made on first use
         self._foreground: tuple[int, NDArray[np.float32]] | None = None  # a frame's index and its mosaic evidence
+        self._outside: list[Level] | None = None  # this frame's distance to the foreground per level (see _solve)
         self._prev_pose: Pose | None = None  # the pose of the frame before the last
         self._last_confidence = 1.0
         self._keys: list[_Template] | None = None
@@ -682,6 +703,7 @@ class Tracker:
             if self._mosaic is None:
                 self._mosaic = BackgroundMosaic(size)
             self._mosaic.add(self._prev[0].stack[:, :, 0], ras.part_id < 0, bg_shift)
+        self._outside = self._outside_levels(pyr) if opts.foreground_weight > 0 else None
         pose, stats = self._solve(pyr, tpls, pose)
         confidence, parts = self._confidence()
         if opts.restarts and self._prev_pose is not None and confidence < self._last_confidence - opts.restart_drop:
@@ -1178,8 +1200,45 @@ class Tracker:
             res, w, 2.385 * np.asarray(sigmas) if opts.robust else None, tpl.source, tpl.part, n_parts)
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
         g = tpl.grad if opts.template_gradient else samp_grad
-        return _Evaluation(cost, stats, cam, part_cost, key_sample, body.centres_in(placements),
-                           _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level))
+        lin = _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level)
+        if self._outside is not None:
+            outside_cost, part_outside, lin = self._outside_rows(lin, cam, tpl.source == 0, w)
+            cost, part_cost = cost + outside_cost, part_cost + part_outside
+        return _Evaluation(cost, stats, cam, part_cost, key_sample, body.centres_in(placements), lin)
+
+    def _outside_levels(self, pyr: list[Level]) -> list[Level] | None:
+        """Per level of ``pyr``, the distance to the foreground [level px] and its gradient (None without the mosaic).
+
+        The distance (:func:`pintrack.background.distance_outside`) is taken at full resolution and reduced
+        as the frame's pyramid is, so its gradient is as smooth as the brightness's at every level.
+        """
+        evidence = self._frame_foreground(pyr[0])
+        if evidence is None:
+            return None
+        levels = pyramid(distance_outside(evidence, _OUTSIDE_CAP_PX), len(pyr))
+        for lv, level in enumerate(levels):
+            level.stack[:, :, 0] *= 0.5**lv  # the gradient is per level pixel, the distance is not
+        return levels
+
+    def _outside_rows(self, lin: _Linearisation, cam: Camera, rows: NDArray[np.bool_], weight: NDArray[np.float64],
+                      ) -> tuple[float, NDArray[np.float64], _Linearisation]:
+        """The silhouette term at an evaluated pose: its cost, (P,) its share per part, and ``lin`` with its rows.
+
+        Each template pixel of ``rows`` (N,) with a weight pays for its distance d [level px] to the nearest
+        foreground (:meth:`_outside_levels`), ``foreground_weight * c^2 / 2 log(1 + (d / c)^2)``. As a row of
+        the normal equations it is a brightness-constancy row on the distance image, whose "brightness" the
+        template wants at 0: the same features, with the distance's gradient for the image's.
+        """
+        assert self._outside is not None
+        sel, gradient, robust_weight, distance, cost, part_cost = outside_rows(
+            self._outside[lin.level].stack, lin.points, lin.part, rows & (weight > 0), cam.scale_px_per_m,
+            cam.centre, self.options.foreground_weight, _OUTSIDE_SCALE_PX * 0.5**lin.level, len(self.body.parts))
+        lin = lin._replace(points=np.concatenate([lin.points, lin.points[sel]]),
+                           part=np.concatenate([lin.part, lin.part[sel]]),
+                           gradient=np.concatenate([lin.gradient, gradient]),
+                           weight=np.concatenate([lin.weight, robust_weight]),
+                           residual=np.concatenate([lin.residual, distance]))
+        return cost, part_cost, lin
 
     def _normal_equations(
         self, lin: _Linearisation, cam: Camera

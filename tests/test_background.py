@@ -94,3 +94,26 @@ def test_a_background_motion_not_measured_empties_the_mosaic():
     assert np.any(mosaic.foreground(frame) == -1.0)
     mosaic.add(frame, np.ones(shape, dtype=bool), None)
     assert np.all(mosaic.foreground(frame) == 0.0)
+
+
+def test_the_distance_outside_the_foreground_is_zero_on_it_and_euclidean_beyond():
+    """A disc of foreground with a few pixels inside it that match the background by chance: the distance is 0
+    over the whole disc (the holes closed), the distance to the disc's edge outside it, at most the cap, and
+    0 where the background was never seen."""
+    from pintrack.background import distance_outside
+
+    h, w = 120, 160
+    rows, cols = np.mgrid[0:h, 0:w]
+    radius = np.hypot(cols - 80.0, rows - 60.0)
+    evidence = np.where(radius <= 25, 1.0, -1.0).astype(np.float32)
+    rng = np.random.default_rng(0)
+    inside = np.flatnonzero(radius.ravel() <= 22)
+    evidence.ravel()[rng.choice(inside, 60, replace=False)] = -1.0  # isolated background-like pixels
+    evidence[:, :10] = 0.0  # never seen
+    dist = distance_outside(evidence, cap_px=12.0)
+    assert dist.dtype == np.float32 and dist.shape == (h, w)
+    assert np.all(dist[radius <= 24] == 0.0)
+    ring = (radius > 27) & (radius < 35) & (cols >= 10)
+    assert np.allclose(dist[ring], radius[ring] - 25.0, atol=1.0)
+    assert dist.max() == 12.0 and np.all(dist[(radius > 38) & (cols >= 23)] == 12.0)
+    assert np.all(dist[:, :10] == 0.0)

@@ -110,3 +110,27 @@ def test_the_robust_sums_are_the_cauchy_cost_and_its_weights():
     # without scales, plain least squares
     rw, cost, *_ = robust_sums(res, w, None, source, part, 5)
     assert np.array_equal(rw, w) and cost == pytest.approx(np.sum(0.5 * w * res**2))
+
+
+def test_the_silhouette_rows_sample_the_distance_as_the_level_does_and_are_its_cauchy_cost():
+    """The distance and its gradient at each kept point are ``Level.sample``'s (0 off the frame), its cost the
+    Cauchy cost of the distance, its weight the Cauchy weight, summed per part."""
+    from pintrack.kernels import outside_rows
+
+    rng = np.random.default_rng(5)
+    level = pyramid(rng.uniform(0, 12, (48, 64)).astype(np.float32), 1)[0]
+    cam = Camera(64, 48, 100.0)
+    n = 400
+    pts = np.concatenate([rng.uniform(-0.4, 0.4, (n, 1)), rng.uniform(-0.3, 0.3, (n, 1)), np.zeros((n, 1))], axis=1)
+    part = rng.integers(0, 3, n)
+    keep = rng.uniform(size=n) < 0.7
+    index, grad, weight, dist, cost, part_cost = outside_rows(level.stack, pts, part, keep, cam.scale_px_per_m,
+                                                              cam.centre, 20.0, 3.0, 3)
+    assert np.array_equal(index, np.flatnonzero(keep))
+    samp, inside = level.sample(cam.project(pts[index]))
+    assert 0 < inside.sum() < len(index)
+    assert np.allclose(dist, np.where(inside, samp[:, 0], 0.0), atol=1e-3)
+    assert np.allclose(grad, np.where(inside[:, None], samp[:, 1:], 0.0), atol=1e-3)
+    rho = 20.0 * 0.5 * 9.0 * np.log1p((dist / 3.0) ** 2)
+    assert np.isclose(cost, rho.sum()) and np.allclose(part_cost, np.bincount(part[index], rho, minlength=3))
+    assert np.allclose(weight, 20.0 / (1.0 + (dist / 3.0) ** 2))

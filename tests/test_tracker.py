@@ -491,3 +491,53 @@ def test_a_search_is_judged_without_the_last_frame_pixels_of_the_parts_that_slip
             assert np.any(last_px) and np.array_equal(judged.weight[model_px], tpl.weight[model_px])
             dropped = name == "right_hand" or (trigger == "model" and name.startswith("right_"))
             assert np.all(judged.weight[last_px] == 0) == dropped and np.any(judged.weight[last_px] > 0) != dropped
+
+
+def test_the_silhouette_terms_rows_are_the_gradient_of_its_cost(body):
+    """The rows the silhouette term adds to the normal equations give, as ``J^T W r``, the derivative of its cost
+    along a small random step (central differences of the cost at poses moved by that step), for template
+    pixels some of which lie over the background, tens of pixels of distance field under them."""
+    from pintrack.background import distance_outside
+    from pintrack.camera import Camera
+    from pintrack.constraints import normal_equations
+    from pintrack.pose import apply_step
+    from pintrack.raster import rasterize
+
+    m = taichi_motion(body, 2)
+    video = list(frames(body, m, RenderOptions(noise_sigma=0, jpeg_quality=0)))
+    pose = Pose(m.q[0], float(m.scale[0]))
+    tracker = Tracker(body, pose, TrackerOptions(levels=1))
+    tracker.step(video[0])  # the frame size, and the kinematics at the pose
+    pyr = pyramid(video[0], 1)
+    tpl = _merged([tracker._template(pyr[0], 0, pose)], len(body.parts))
+    off = m.q[0].copy()
+    arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
+    off[arm.q_index[1]] += np.radians(25.0)  # the foreground is of the arm where it was: the template's is off it
+    semi = np.array([p.semi_axes for p in body.parts])
+    ras = rasterize(Camera(320, 240, float(m.scale[0])), *body.part_poses(m.q[0]), semi)
+    evidence = np.where(ras.part_id >= 0, 1.0, -1.0).astype(np.float32)
+    levels = pyramid(distance_outside(evidence, 12.0), 1)
+    tracker._outside = levels
+    moved = Pose(body.clip(off), pose.scale_px_per_m)
+
+    def silhouette(at: Pose):
+        saved, tracker._outside = tracker._outside, None
+        ev = tracker._evaluate(pyr[0], 0, at, tpl, [])
+        tracker._outside = saved
+        return tracker._outside_rows(ev.linearisation, ev.cam, np.ones(len(tpl.part), bool), tpl.weight)
+
+    cost, _, lin = silhouette(moved)
+    n = len(tpl.part)
+    assert np.count_nonzero(lin.residual[n:] > 1.0) > 20
+    _, grad = normal_equations(lin.motion, lin.points[n:], lin.part[n:], lin.gradient[n:],
+                               float(moved.scale_px_per_m), lin.weight[n:], lin.residual[n:])
+    step = np.random.default_rng(1).standard_normal(body.model.nv) * 3e-4
+    opts = tracker.options
+    costs = []
+    for sign in (1.0, -1.0):
+        tracker._evaluate(pyr[0], 0, moved, tpl, [])  # apply_step wants the kinematics at the pose it moves
+        costs.append(silhouette(apply_step(body, tracker._data, moved, sign * step, opts.reparam, opts.twist_torso,
+                                           opts.reparam_from_deg))[0])
+    numeric = (costs[0] - costs[1]) / 2.0
+    assert abs(numeric) > 2e-3 * cost, (numeric, cost)
+    assert np.isclose(grad @ step, numeric, rtol=0.1), (grad @ step, numeric)
