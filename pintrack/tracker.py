@@ -229,8 +229,8 @@ class TrackerOptions:
             ignore; this term still pulls. On the held-out seeds 40-52 of Tai Chi and the CMU clips (52
             90-frame renderings) the geometric mean of the median errors / mean error / mean worst frame
             went 1.79 / 2.89 / 10.85 -> 1.66 / 2.73 / 9.67 px (27 renderings meeting the core issue's bars
-            against 20; the median lower on 33), and weight 20 did better than 50 on 13 renderings of seeds 0-7. It costs
-            about a sixth of the speed (BENCHMARKS.md, "The silhouette term").
+            against 20; the median lower on 33), and weight 20 did better than 50 on 13 renderings of seeds
+            0-7. It costs about a sixth of the speed (BENCHMARKS.md, "The silhouette term").
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
