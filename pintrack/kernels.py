@@ -143,74 +143,77 @@ def photometric_residuals(
 
 
 @njit(cache=True, nogil=True)
-def _outside(stack: Any, points: Any, part: Any, keep: Any, scale: float, cx: float, cy: float, alpha: float,
-             c: float, n_parts: int) -> Any:  # pragma: no cover
-    n, h, w = keep.shape[0], stack.shape[0], stack.shape[1]
-    m = 0
-    for i in range(n):
-        if keep[i]:
-            m += 1
-    index = np.empty(m, dtype=np.intp)
-    gradient = np.zeros((m, 2))
-    robust_weight = np.empty(m)
-    residual = np.zeros(m)
+def _outside(stack: Any, points: Any, part: Any, rows: Any, weight: Any, scale: float, cx: float, cy: float,
+             alpha: float, c: float, n_parts: int) -> Any:  # pragma: no cover
+    n, h, w = rows.shape[0], stack.shape[0], stack.shape[1]
+    index = np.empty(n, dtype=np.intp)
+    gradient = np.empty((n, 2))
+    robust_weight = np.empty(n)
+    residual = np.empty(n)
     part_cost = np.zeros(n_parts)
     cost = 0.0
     j = 0
     for i in range(n):
-        if not keep[i]:
+        if not rows[i] or weight[i] <= 0.0:
             continue
-        index[j] = i
         u, v = points[i, 0] * scale + cx - 0.5, points[i, 1] * scale + cy - 0.5
-        d = 0.0
-        if u >= 0.0 and v >= 0.0 and u <= w - 1.0 and v <= h - 1.0:  # outside the frame: no distance, no pull
-            u0, v0 = int(u), int(v)
-            u1, v1 = min(u0 + 1, w - 1), min(v0 + 1, h - 1)
-            fu, fv = u - u0, v - v0
-            a00, a01, a10, a11 = (1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv
-            r0, r1 = stack[v0], stack[v1]
-            d = a00 * r0[u0, 0] + a01 * r0[u1, 0] + a10 * r1[u0, 0] + a11 * r1[u1, 0]
-            gradient[j, 0] = a00 * r0[u0, 1] + a01 * r0[u1, 1] + a10 * r1[u0, 1] + a11 * r1[u1, 1]
-            gradient[j, 1] = a00 * r0[u0, 2] + a01 * r0[u1, 2] + a10 * r1[u0, 2] + a11 * r1[u1, 2]
+        if not (u >= 0.0 and v >= 0.0 and u <= w - 1.0 and v <= h - 1.0):
+            continue  # outside the frame: no distance, no pull
+        u0, v0 = int(u), int(v)
+        u1, v1 = min(u0 + 1, w - 1), min(v0 + 1, h - 1)
+        fu, fv = u - u0, v - v0
+        a00, a01, a10, a11 = (1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv
+        r0, r1 = stack[v0], stack[v1]
+        d = a00 * r0[u0, 0] + a01 * r0[u1, 0] + a10 * r1[u0, 0] + a11 * r1[u1, 0]
+        gx = a00 * r0[u0, 1] + a01 * r0[u1, 1] + a10 * r1[u0, 1] + a11 * r1[u1, 1]
+        gy = a00 * r0[u0, 2] + a01 * r0[u1, 2] + a10 * r1[u0, 2] + a11 * r1[u1, 2]
+        if d == 0.0 and gx == 0.0 and gy == 0.0:
+            continue  # deep in the foreground (most of the body): a row of zeros, left out
         r2 = (d / c) ** 2
         rho = alpha * 0.5 * c * c * np.log1p(r2)
+        index[j] = i
+        gradient[j, 0], gradient[j, 1] = gx, gy
         residual[j] = d
         robust_weight[j] = alpha / (1.0 + r2)
         cost += rho
         part_cost[part[i]] += rho
         j += 1
-    return index, gradient, robust_weight, residual, cost, part_cost
+    return index[:j], gradient[:j], robust_weight[:j], residual[:j], cost, part_cost
 
 
 def outside_rows(
-    stack: NDArray[np.float32], points: NDArray[np.float64], part: NDArray[np.intp], keep: NDArray[np.bool_],
-    scale_px_per_m: float, centre: NDArray[np.float64], weight: float, scale_px: float, n_parts: int,
+    stack: NDArray[np.float32], points: NDArray[np.float64], part: NDArray[np.intp], rows: NDArray[np.bool_],
+    weight: NDArray[np.float64], scale_px_per_m: float, centre: NDArray[np.float64], term_weight: float,
+    scale_px: float, n_parts: int,
 ) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float,
            NDArray[np.float64]]:
-    """The silhouette term's rows: each kept pixel's distance to the foreground, its gradient and Cauchy weight.
+    """The silhouette term's rows: each pixel's distance to the foreground, its gradient and Cauchy weight.
 
     The distance image is sampled as :meth:`pintrack.image.Level.sample` samples a frame (bilinear at pixel
-    centres); a pixel outside the frame has distance 0. Its cost is ``weight * c^2 / 2 log(1 + (d / c)^2)``
-    with ``c = scale_px``.
+    centres). A pixel's cost is ``term_weight * c^2 / 2 log(1 + (d / c)^2)`` with ``c = scale_px``. Only the
+    pixels of ``rows`` with a positive weight, inside the frame, and not deep in the foreground (distance and
+    gradient both 0: a row of zeros in the normal equations) are returned.
 
     Args:
         stack: (H, W, 3) float32 the distance to the foreground and its gradient [level px, px/px].
         points: (N, 3) float64 camera-frame template points [m].
         part: (N,) int their parts.
-        keep: (N,) bool the pixels that take part.
+        rows: (N,) bool the pixels that take part.
+        weight: (N,) float64 their template weights (only their sign counts).
         scale_px_per_m: the level's projection scale [px/m].
         centre: (2,) float64 the level's image centre [px].
-        weight: the term's weight [grey^2 / px^2].
+        term_weight: the term's weight [grey^2 / px^2].
         scale_px: the Cauchy scale c [level px].
         n_parts: P.
 
     Returns:
-        (M,) int the kept pixels' indices, (M, 2) float64 the distance's gradient there, (M,) float64 the
-        Cauchy weight times ``weight``, (M,) float64 the distance [level px], the cost, and (P,) float64 the
-        cost per part.
+        (M,) int the returned pixels' indices, (M, 2) float64 the distance's gradient there, (M,) float64 the
+        Cauchy weight times ``term_weight``, (M,) float64 the distance [level px], the cost, and (P,) float64
+        the cost per part.
     """
-    out = _outside(stack, np.ascontiguousarray(points, dtype=np.float64), part, keep, float(scale_px_per_m),
-                   float(centre[0]), float(centre[1]), float(weight), float(scale_px), n_parts)
+    out = _outside(stack, np.ascontiguousarray(points, dtype=np.float64), part, rows,
+                   np.ascontiguousarray(weight, dtype=np.float64), float(scale_px_per_m), float(centre[0]),
+                   float(centre[1]), float(term_weight), float(scale_px), n_parts)
     index, gradient, robust_weight, residual, cost, part_cost = out
     return index, gradient, robust_weight, residual, float(cost), part_cost
 
@@ -411,7 +414,7 @@ def warm_up() -> float:
     part_grams(zeros, zeros[:, :2], ones, ones, part, 1, 1.0)
     spherical_angles(np.eye(3), np.eye(3), np.eye(3), np.zeros(3), -np.ones(3), np.ones(3))
     raster_ellipsoids(2, 2, 1.0, np.ones(2), np.zeros((1, 3)), np.eye(3)[None], np.array([[0, 2, 0, 2]]))
-    outside_rows(np.zeros((2, 2, 3), dtype=np.float32), zeros, part, ones > 0, 1.0, np.zeros(2), 1.0, 1.0, 1)
+    outside_rows(np.zeros((2, 2, 3), dtype=np.float32), zeros, part, ones > 0, ones, 1.0, np.zeros(2), 1.0, 1.0, 1)
     return time.perf_counter() - start
 
 

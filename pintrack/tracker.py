@@ -1231,8 +1231,8 @@ class Tracker:
         """
         assert self._outside is not None
         sel, gradient, robust_weight, distance, cost, part_cost = outside_rows(
-            self._outside[lin.level].stack, lin.points, lin.part, rows & (weight > 0), cam.scale_px_per_m,
-            cam.centre, self.options.foreground_weight, _OUTSIDE_SCALE_PX * 0.5**lin.level, len(self.body.parts))
+            self._outside[lin.level].stack, lin.points, lin.part, rows, weight, cam.scale_px_per_m, cam.centre,
+            self.options.foreground_weight, _OUTSIDE_SCALE_PX * 0.5**lin.level, len(self.body.parts))
         lin = lin._replace(points=np.concatenate([lin.points, lin.points[sel]]),
                            part=np.concatenate([lin.part, lin.part[sel]]),
                            gradient=np.concatenate([lin.gradient, gradient]),

@@ -113,24 +113,28 @@ def test_the_robust_sums_are_the_cauchy_cost_and_its_weights():
 
 
 def test_the_silhouette_rows_sample_the_distance_as_the_level_does_and_are_its_cauchy_cost():
-    """The distance and its gradient at each kept point are ``Level.sample``'s (0 off the frame), its cost the
-    Cauchy cost of the distance, its weight the Cauchy weight, summed per part."""
+    """The distance and its gradient at each kept point are ``Level.sample``'s, its cost the Cauchy cost of the
+    distance, its weight the Cauchy weight, summed per part; points off the frame, without weight, or deep in
+    the foreground (distance and gradient 0: rows of zeros) are left out."""
     from pintrack.kernels import outside_rows
 
     rng = np.random.default_rng(5)
-    level = pyramid(rng.uniform(0, 12, (48, 64)).astype(np.float32), 1)[0]
+    dist_image = rng.uniform(0, 12, (48, 64)).astype(np.float32)
+    dist_image[:, :20] = 0.0  # foreground: no distance, and no gradient a few pixels in
+    level = pyramid(dist_image, 1)[0]
     cam = Camera(64, 48, 100.0)
     n = 400
     pts = np.concatenate([rng.uniform(-0.4, 0.4, (n, 1)), rng.uniform(-0.3, 0.3, (n, 1)), np.zeros((n, 1))], axis=1)
     part = rng.integers(0, 3, n)
-    keep = rng.uniform(size=n) < 0.7
-    index, grad, weight, dist, cost, part_cost = outside_rows(level.stack, pts, part, keep, cam.scale_px_per_m,
-                                                              cam.centre, 20.0, 3.0, 3)
-    assert np.array_equal(index, np.flatnonzero(keep))
-    samp, inside = level.sample(cam.project(pts[index]))
-    assert 0 < inside.sum() < len(index)
-    assert np.allclose(dist, np.where(inside, samp[:, 0], 0.0), atol=1e-3)
-    assert np.allclose(grad, np.where(inside[:, None], samp[:, 1:], 0.0), atol=1e-3)
+    rows = rng.uniform(size=n) < 0.8
+    weight = np.where(rng.uniform(size=n) < 0.9, 1.0, 0.0)
+    index, grad, w, dist, cost, part_cost = outside_rows(level.stack, pts, part, rows, weight, cam.scale_px_per_m,
+                                                         cam.centre, 20.0, 3.0, 3)
+    samp, inside = level.sample(cam.project(pts))
+    zero = (samp[:, 0] == 0) & (samp[:, 1] == 0) & (samp[:, 2] == 0)
+    assert np.array_equal(index, np.flatnonzero(rows & (weight > 0) & inside & ~zero))
+    assert np.any(rows & (weight > 0) & inside & zero) and np.any(rows & (weight > 0) & ~inside)
+    assert np.allclose(dist, samp[index, 0], atol=1e-3) and np.allclose(grad, samp[index, 1:], atol=1e-3)
     rho = 20.0 * 0.5 * 9.0 * np.log1p((dist / 3.0) ** 2)
     assert np.isclose(cost, rho.sum()) and np.allclose(part_cost, np.bincount(part[index], rho, minlength=3))
-    assert np.allclose(weight, 20.0 / (1.0 + (dist / 3.0) ** 2))
+    assert np.allclose(w, 20.0 / (1.0 + (dist / 3.0) ** 2))
