@@ -219,18 +219,19 @@ class TrackerOptions:
             meeting the core issue's bars against 56; the median lower on 32, higher on 23; BENCHMARKS.md).
         foreground_weight: weight of the silhouette term in the solve: each last-frame template pixel costs as
             much for lying over the background as a photometric residual of sqrt(weight) grey per pixel of its
-            distance to the nearest foreground (Cauchy, scale ``_OUTSIDE_SCALE_PX`` at full resolution), the
-            foreground judged against the mosaic ``search_coverage`` keeps (0: off; nothing without the
-            mosaic). Its rows join the photometric ones in the normal equations and its cost the photometric
-            cost, so every step, restart and chain choice weighs it (see :meth:`Tracker._outside_rows`). The
-            first-frame model's pixels do not take part (they lie where the last frame's do). A limb that
-            slides off its pixels over a few frames (the core issue's worst frames) first leaves part of
-            itself over the background, where its photometric residuals are outliers the Cauchy weights
-            ignore; this term still pulls. On the held-out seeds 40-52 of Tai Chi and the CMU clips (52
-            90-frame renderings) the geometric mean of the median errors / mean error / mean worst frame
-            went 1.79 / 2.89 / 10.85 -> 1.66 / 2.73 / 9.67 px (27 renderings meeting the core issue's bars
-            against 20; the median lower on 33), and weight 20 did better than 50 on 13 renderings of seeds
-            0-7. It costs about a sixth of the speed (BENCHMARKS.md, "The silhouette term").
+            distance to the nearest foreground (Cauchy, scale ``_OUTSIDE_SCALE_PX`` at full resolution). The
+            foreground is judged against the background mosaic (:class:`pintrack.background.BackgroundMosaic`,
+            kept for this term as well as for ``search_coverage``; 0: off). Its rows join the photometric
+            ones in the normal equations and its cost the photometric cost, so every step, restart and chain
+            choice weighs it (see :meth:`Tracker._outside_rows`). The first-frame model's pixels do not take
+            part (they lie where the last frame's do). A limb that slides off its pixels over a few frames
+            (the core issue's worst frames) first leaves part of itself over the background, where its
+            photometric residuals are outliers the Cauchy weights ignore; this term still pulls. On the
+            held-out seeds 40-52 of Tai Chi and the CMU clips (52 90-frame renderings) the geometric mean of
+            the median errors / mean error / mean worst frame went 1.79 / 2.89 / 10.85 -> 1.67 / 2.86 / 9.99
+            px (25 renderings meeting the core issue's bars against 20; the median lower on 33, higher on
+            19). Weight 20 did better than 50 on 13 renderings of seeds 0-7. It costs about a sixth of the
+            speed in memory, and less within the bench's noise (BENCHMARKS.md, "The silhouette term").
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
@@ -307,9 +308,12 @@ class TrackerOptions:
         Leave ``recall`` off here: on those clips a part's agreement with the first frame falls whenever
         the clothes fold or a hand turns, so the recall fired on most frames and pulled the limbs back to
         stale angles (0.274 / 0.206 / 0.146 -> 0.286 / 0.412 / 0.369, at two thirds of the speed).
+        The silhouette term (``foreground_weight``) is off here: with it at 20 the clips went 0.306 / 0.238 /
+        0.135 -> 0.282 / 0.229 / 0.160, and 59.0 / 80.2 / 96.6 % -> 59.0 / 83.7 / 92.6 % of the points within
+        0.3 shoulder widths, level on the mean of the three (BENCHMARKS.md, "The silhouette term").
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
-                   recall=False)
+                   recall=False, foreground_weight=0.0)
 
     @classmethod
     def fast(cls) -> TrackerOptions:
@@ -325,7 +329,8 @@ class TrackerOptions:
     def paper(cls) -> TrackerOptions:
         """The paper's method: one linear least-squares solve per frame, full resolution, no weights."""
         return cls(levels=1, iterations=1, fine_iterations=0, robust=False, keyframe_weight=0.0, photometric=False,
-                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=(), recall=False)
+                   template_gradient=True, prior_pixels=0.0, min_evidence=0.0, restarts=(), recall=False,
+                   foreground_weight=0.0)
 
 
 @dataclass(frozen=True)
@@ -698,8 +703,10 @@ class Tracker:
             tpls.append(_merged(level_tpls, len(self.body.parts)))
         tpls.reverse()
         # ras is the last frame's raster at full resolution: the background's motion is sought outside it
-        bg_shift = self._background_shift(self._prev[0], pyr[0], ras.part_id < 0) if watch_background else None
-        if watch_background and opts.search and opts.search_coverage > 0:
+        keep_mosaic = (watch_background and opts.search and opts.search_coverage > 0) or opts.foreground_weight > 0
+        measure = watch_background or keep_mosaic
+        bg_shift = self._background_shift(self._prev[0], pyr[0], ras.part_id < 0) if measure else None
+        if keep_mosaic:
             if self._mosaic is None:
                 self._mosaic = BackgroundMosaic(size)
             self._mosaic.add(self._prev[0].stack[:, :, 0], ras.part_id < 0, bg_shift)

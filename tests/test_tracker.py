@@ -541,3 +541,22 @@ def test_the_silhouette_terms_rows_are_the_gradient_of_its_cost(body):
     numeric = (costs[0] - costs[1]) / 2.0
     assert abs(numeric) > 2e-3 * cost, (numeric, cost)
     assert np.isclose(grad @ step, numeric, rtol=0.1), (grad @ step, numeric)
+
+
+@pytest.mark.parametrize("weight", [0.0, 20.0])
+def test_the_silhouette_term_keeps_the_background_mosaic_without_the_recall(body, weight):
+    """With the recall (and so the search) off, the mosaic is kept for the silhouette term alone, and the
+    distance it gives is of the background only: 0 on the body, up to the cap away from it."""
+    m = taichi_motion(body, 4)
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(recall=False, foreground_weight=weight))
+    for frame in frames(body, m, RenderOptions(background_speed_px=2.0)):
+        tracker.step(frame)
+    if weight == 0.0:
+        assert tracker._mosaic is None and tracker._outside is None
+        return
+    assert tracker._mosaic is not None and tracker._outside is not None
+    assert len(tracker._outside) == 2
+    distance = tracker._outside[0].stack[:, :, 0]
+    centre = np.round(tracker._camera(0, tracker.pose).project(tracker.pose.q[:3])).astype(int)
+    assert distance[centre[1], centre[0]] == 0.0  # the torso's centre
+    assert distance.max() > 10.0
