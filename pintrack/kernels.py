@@ -1,4 +1,4 @@
-"""The tracker's compiled code (numba): the photometric evaluation's and the rasteriser's loops, a joint's angles.
+"""The tracker's compiled code (numba): the photometric evaluation's, the silhouette term's and the rasteriser's loops.
 
 At the few thousand pixels of a template, numpy's per-call overhead, not its arithmetic, was most of an
 evaluation's cost: thirty-odd array operations, each a pass over every pixel. The evaluation here is three
