@@ -120,9 +120,9 @@ def distance_outside(evidence: NDArray[np.float32], cap_px: float) -> NDArray[np
 
     A pixel is held to be background where its evidence (:meth:`BackgroundMosaic.foreground`) is negative;
     where the mosaic never saw the background (evidence 0) it is not, so a place the background says nothing
-    about costs nothing. The background is closed by 5 px first: some of the performer's pixels match the
-    background behind them by chance, and those holes would otherwise give the body's interior distances of
-    a pixel or two.
+    about costs nothing. The background is opened by 5 px first (the foreground closed): some of the
+    performer's pixels match the background behind them by chance, and those holes would otherwise give the
+    body's interior distances of a pixel or two.
 
     Args:
         evidence: (H, W) float32 foreground evidence in [-1, 1].

@@ -414,7 +414,7 @@ class _Linearisation(NamedTuple):
     part: NDArray[np.intp]  # (N,) their parts
     gradient: NDArray[np.floating]  # (N, 2) image gradient at them [grey/px]
     weight: NDArray[np.float64]  # (N,) robust weight of each pixel
-    residual: NDArray[np.float64]  # (N,) [grey]
+    residual: NDArray[np.float64]  # (N,) [grey; level px on the silhouette term's rows]
     evidence: NDArray[np.float64]  # (P,) robust weight summed per part
     level: int
 
@@ -617,9 +617,9 @@ class Tracker:
         self._prev2: list[Level] | None = None  # the pyramid before the last (the background test)
         self._bg_shift: NDArray[np.float64] | None = None  # (2,) the background's motion from it to the last [px]
         self._bg_share = np.zeros(len(body.parts))  # (P,) share of each part's last-frame pixels the background owns
-        self._mosaic: BackgroundMosaic | None = None  # the background seen so far (search_coverage), made on first use
+        self._mosaic: BackgroundMosaic | None = None  # the background seen so far (search_coverage, foreground_weight)
         self._foreground: tuple[int, NDArray[np.float32]] | None = None  # a frame's index and its mosaic evidence
-        self._outside: list[Level] | None = None  # this frame's distance to the foreground per level (see _solve)
+        self._outside: list[Level] | None = None  # this frame's distance to the foreground per level (_outside_levels)
         self._prev_pose: Pose | None = None  # the pose of the frame before the last
         self._last_confidence = 1.0
         self._keys: list[_Template] | None = None
@@ -860,7 +860,7 @@ class Tracker:
     def _frame_foreground(self, img: Level) -> NDArray[np.float32] | None:
         """The mosaic's foreground evidence (H, W) in this frame ``img`` (full resolution), once a frame.
 
-        The search and the restart after it both weigh it; None without the mosaic.
+        The search, the restart after it and the silhouette term weigh it; None without the mosaic.
         """
         if self._mosaic is None:
             return None
@@ -1180,7 +1180,8 @@ class Tracker:
         ``sigmas`` holds each source template's residual scale, fixed at the level's first evaluation so that costs
         compare across steps. Leaves ``self._data`` at the kinematics of ``pose``, and the first-frame
         model's samples in ``self._key_sample`` for the confidence (the last evaluation of a level is always
-        at the pose it returns, so only the final one is scored).
+        at the pose it returns, so only the final one is scored). Where the frame has a silhouette term
+        (``self._outside``), its cost and rows are added to the photometric ones (:meth:`_outside_rows`).
         """
         body, opts, data = self.body, self.options, self._data
         motion = motion_model(body, data, pose.q, opts.reparam, opts.twist_torso, opts.reparam_from_deg)
