@@ -495,8 +495,9 @@ def test_a_search_is_judged_without_the_last_frame_pixels_of_the_parts_that_slip
 
 def test_the_silhouette_terms_rows_are_the_gradient_of_its_cost(body):
     """The rows the silhouette term adds to the normal equations give, as ``J^T W r``, the derivative of its cost
-    along a small random step (central differences of the cost at poses moved by that step), for template
-    pixels some of which lie over the background, tens of pixels of distance field under them."""
+    along a small random step (central differences of the cost at poses moved by that step), to 10 %: the
+    Sobel gradient of the distance against its bilinear interpolant. The template is of an arm turned 25
+    degrees off the foreground, more than twenty of its pixels over a pixel from it."""
     from pintrack.background import distance_outside
     from pintrack.camera import Camera
     from pintrack.constraints import normal_equations
