@@ -230,8 +230,9 @@ class TrackerOptions:
             held-out seeds 40-52 of Tai Chi and the CMU clips (52 90-frame renderings) the geometric mean of
             the median errors / mean error / mean worst frame went 1.79 / 2.89 / 10.85 -> 1.67 / 2.86 / 9.99
             px (25 renderings meeting the core issue's bars against 20; the median lower on 33, higher on
-            19). Weight 20 did better than 50 on 13 renderings of seeds 0-7. It costs about a sixth of the
-            speed in memory, and less within the bench's noise (BENCHMARKS.md, "The silhouette term").
+            19). Weight 10 gave 1.75 / 2.85 / 9.74 there (the median higher on 30 than at 20), and weight 50
+            did worse than 20 on 13 renderings of seeds 0-7. It costs about a sixth of the speed in memory,
+            and less within the bench's noise (BENCHMARKS.md, "The silhouette term").
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
