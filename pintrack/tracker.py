@@ -320,9 +320,10 @@ class TrackerOptions:
     def fast(cls) -> TrackerOptions:
         """Four Gauss-Newton iterations at full resolution instead of eight: less accurate, not always faster.
 
-        On the bench's four renderings at aeb5ed6 (90 frames, 320x240) the median error was higher on all
-        four (1.18 / 2.63 / 2.68 / 2.10 against 1.13 / 1.22 / 2.29 / 1.88 px), at 0.9-1.6 times the
-        default's fps: a limb it loses costs restarts and searches (BENCHMARKS.md).
+        On the bench's four renderings (90 frames, 320x240) the median error is higher on all four (1.21 /
+        3.13 / 2.37 / 2.20 against 1.13 / 1.14 / 2.17 / 1.56 px, with the silhouette term), at 1.1-1.6
+        times the default's fps in one run and 0.9-1.6 in three at aeb5ed6: a limb it loses costs restarts
+        and searches (BENCHMARKS.md).
         """
         return cls(fine_iterations=0)
 
