@@ -58,6 +58,22 @@ def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dic
     }
 
 
+def _from_interrupt(exc: BaseException) -> bool:
+    """Whether ``exc`` was raised by a Ctrl-C, the KeyboardInterrupt somewhere in its chain of causes.
+
+    Numba, interrupted while it loads a compiled function from its cache, wraps the KeyboardInterrupt in
+    SystemErrors, and the frames tracked so far must still be kept.
+    """
+    seen: set[int] = set()
+    cause: BaseException | None = exc
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
+
+
 def cmd_track(args: argparse.Namespace) -> int:
     """Track a video from an initial pose and write the result."""
     body = Body.from_urdf(args.body)
@@ -84,6 +100,10 @@ def cmd_track(args: argparse.Namespace) -> int:
                 bar = _progress(video.frame_count, "tracking", not args.quiet)
             bar.update(1)
     except KeyboardInterrupt:
+        interrupted = True
+    except SystemError as exc:
+        if not _from_interrupt(exc):
+            raise
         interrupted = True
     except PintrackError as exc:  # a bad frame mid-stream: keep what came before it
         if not results:
@@ -506,6 +526,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"pintrack: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
     except KeyboardInterrupt:
+        print("pintrack: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except SystemError as exc:
+        if not _from_interrupt(exc):
+            raise
         print("pintrack: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
 

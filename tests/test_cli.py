@@ -226,3 +226,33 @@ def test_a_real_clip_is_benched_again_from_jittered_starts(sequence, tmp_path, b
     rows = [line.split(" | ") for line in out.read_text().splitlines() if line.startswith("| video.mkv")]
     assert [r[0] for r in rows] == ["| video.mkv", "| video.mkv, jitter 1"]
     assert all(float(r[4]) < 0.2 for r in rows)  # tracked near the truth from both starts [SW]
+
+
+@pytest.mark.parametrize("wrapped", [False, True])
+def test_a_ctrl_c_inside_compiled_code_keeps_the_frames_before_it(sequence, tmp_path, monkeypatch, capsys, wrapped):
+    """A Ctrl-C at frame 4 keeps frames 0-3 and exits 130, whether it arrives as a KeyboardInterrupt or, as
+    numba raises it when interrupted loading a cached function, as a SystemError caused by one; a SystemError
+    of any other cause is not taken for an interrupt."""
+    from pintrack.cli import _from_interrupt
+    from pintrack.tracker import Tracker
+
+    real_step = Tracker.step
+
+    def step(self, frame):
+        if self._index == 3:
+            if not wrapped:
+                raise KeyboardInterrupt
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as exc:
+                raise SystemError("returned a result with an exception set") from exc
+        return real_step(self, frame)
+
+    monkeypatch.setattr(Tracker, "step", step)
+    out = tmp_path / "o.npz"
+    assert main(["track", str(sequence / "video.mkv"), "--init", str(sequence / "init.json"), "--out", str(out),
+                 "--quiet"]) == 130
+    assert "interrupted: wrote the 4 frames" in capsys.readouterr().err
+    res = read_result(out)
+    assert len(res["q"]) == 4 and bool(res["partial"])
+    assert not _from_interrupt(SystemError("another failure"))
