@@ -30,6 +30,20 @@ from numpy.typing import NDArray
 _GAIN_RIDGE, _MIN_FIT_WEIGHT = 4.0, 20.0
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _bilinear(stack: Any, u: float, v: float) -> Any:  # pragma: no cover
+    # (I, Ix, Iy) bilinear at (u, v), pixel centres at integers, u and v within the image (w - 1, h - 1)
+    h, w = stack.shape[0], stack.shape[1]
+    u0, v0 = int(u), int(v)  # non-negative: truncation is the floor
+    u1, v1 = min(u0 + 1, w - 1), min(v0 + 1, h - 1)
+    fu, fv = u - u0, v - v0
+    a00, a01, a10, a11 = (1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv
+    r0, r1 = stack[v0], stack[v1]
+    return (a00 * r0[u0, 0] + a01 * r0[u1, 0] + a10 * r1[u0, 0] + a11 * r1[u1, 0],
+            a00 * r0[u0, 1] + a01 * r0[u1, 1] + a10 * r1[u0, 1] + a11 * r1[u1, 1],
+            a00 * r0[u0, 2] + a01 * r0[u1, 2] + a10 * r1[u0, 2] + a11 * r1[u1, 2])
+
+
 @njit(cache=True, nogil=True)
 def _photometric(stack: Any, frames: Any, local: Any, part: Any, value: Any, weight: Any, group: Any,
                  gain: Any, bias: Any, scale: float, cx: float, cy: float, light: Any, normal: Any,
@@ -52,16 +66,8 @@ def _photometric(stack: Any, frames: Any, local: Any, part: Any, value: Any, wei
         # bilinear at pixel centres (+0.5), the border replicated, as Level.sample (OpenCV's remap)
         u, v = px * scale + cx - 0.5, py * scale + cy - 0.5
         inside = u >= 0.0 and v >= 0.0 and u <= w - 1.0 and v <= h - 1.0
-        u, v = min(max(u, 0.0), w - 1.0), min(max(v, 0.0), h - 1.0)
-        u0, v0 = int(u), int(v)  # non-negative: truncation is the floor
-        u1, v1 = min(u0 + 1, w - 1), min(v0 + 1, h - 1)
-        fu, fv = u - u0, v - v0
-        a00, a01, a10, a11 = (1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv
-        r0, r1 = stack[v0], stack[v1]
-        s0 = a00 * r0[u0, 0] + a01 * r0[u1, 0] + a10 * r1[u0, 0] + a11 * r1[u1, 0]
+        s0, gradient[i, 0], gradient[i, 1] = _bilinear(stack, min(max(u, 0.0), w - 1.0), min(max(v, 0.0), h - 1.0))
         seen[i] = s0
-        gradient[i, 0] = a00 * r0[u0, 1] + a01 * r0[u1, 1] + a10 * r1[u0, 1] + a11 * r1[u1, 1]
-        gradient[i, 1] = a00 * r0[u0, 2] + a01 * r0[u1, 2] + a10 * r1[u0, 2] + a11 * r1[u1, 2]
         wi = weight[i] if inside else 0.0
         w_in[i] = wi
         x = value[i]
@@ -159,14 +165,7 @@ def _outside(stack: Any, points: Any, part: Any, rows: Any, weight: Any, scale: 
         u, v = points[i, 0] * scale + cx - 0.5, points[i, 1] * scale + cy - 0.5
         if not (u >= 0.0 and v >= 0.0 and u <= w - 1.0 and v <= h - 1.0):
             continue  # outside the frame: no distance, no pull
-        u0, v0 = int(u), int(v)
-        u1, v1 = min(u0 + 1, w - 1), min(v0 + 1, h - 1)
-        fu, fv = u - u0, v - v0
-        a00, a01, a10, a11 = (1.0 - fu) * (1.0 - fv), fu * (1.0 - fv), (1.0 - fu) * fv, fu * fv
-        r0, r1 = stack[v0], stack[v1]
-        d = a00 * r0[u0, 0] + a01 * r0[u1, 0] + a10 * r1[u0, 0] + a11 * r1[u1, 0]
-        gx = a00 * r0[u0, 1] + a01 * r0[u1, 1] + a10 * r1[u0, 1] + a11 * r1[u1, 1]
-        gy = a00 * r0[u0, 2] + a01 * r0[u1, 2] + a10 * r1[u0, 2] + a11 * r1[u1, 2]
+        d, gx, gy = _bilinear(stack, u, v)
         if d == 0.0 and gx == 0.0 and gy == 0.0:
             continue  # deep in the foreground (most of the body): a row of zeros, left out
         r2 = (d / c) ** 2
