@@ -233,6 +233,18 @@ class TrackerOptions:
             19). Weight 10 gave 1.75 / 2.85 / 9.74 there (the median higher on 30 than at 20), and weight 50
             did worse than 20 on 13 renderings of seeds 0-7. It costs about a sixth of the speed in memory,
             and less within the bench's noise (BENCHMARKS.md, "The silhouette term").
+        keyframe_like_template: the first-frame model's pixels count only where a fresh template would take
+            them at the last pose, facing the camera and inside their part's silhouette, at the lesser of
+            their facing then and now (:meth:`Tracker._visible`); off (the default): wherever the z-buffer
+            shows them, at their first-frame weight. Better over 90 frames, worse over 300, so not the
+            default. On seeds 0-15 of six families (96 90-frame renderings) the geometric mean of the median
+            errors / mean error / mean worst frame went 1.42 / 2.28 / 7.50 -> 1.24 / 2.07 / 6.45 px (the
+            median lower on 65), on the held-out seeds 40-52 (52) 1.67 / 2.86 / 9.99 -> 1.56 / 2.78 / 9.69
+            (lower on 25, higher on 27), and about a fifth faster. Over 300 frames (seeds 0-3 of the six, 24)
+            3.76 / 5.01 / 14.78 -> 5.26 / 7.41 / 19.40, the median higher on 18: the model, which holds the
+            parts against drift, counts fewer pixels as they turn. On the bench's renderings it was worse on
+            three of four, and on the real clips with ``flow()`` 0.306 / 0.238 / 0.135 -> 0.275 / 0.283 /
+            0.164 shoulder widths (BENCHMARKS.md, "The first-frame model seen as a fresh template").
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
@@ -279,6 +291,7 @@ class TrackerOptions:
     search_coverage: float = 1.0
     restart_coverage: float = 0.1
     foreground_weight: float = 20.0
+    keyframe_like_template: bool = False
     blas_threads: int = 1
 
     @classmethod
@@ -1031,22 +1044,32 @@ class Tracker:
         centres, rots = self.body.part_poses(pose.q, self._data)
         return rasterize(self._camera(level, pose), centres, rots, np.array([p.semi_axes for p in self.body.parts]))
 
+    def _kept(self, ras: Raster, level: int, part: NDArray[np.intp], rows: NDArray[np.intp],
+              cols: NDArray[np.intp]) -> NDArray[np.bool_]:
+        """Which of the pixels (``rows``, ``cols``) (N,) of ``part`` (N,) a template takes in the raster ``ras``.
+
+        Those facing the camera by ``min_facing`` and at least ``margin`` pixels (halved per level) inside
+        their part's silhouette. A part too thin to keep ``min_part_pixels`` of them that far from its
+        edges (a forearm seen at a distance) keeps those one pixel in instead of vanishing from the
+        constraints.
+        """
+        opts = self.options
+        facing = (-ras.normal_z > opts.min_facing)[rows, cols]
+        margin = max(1, opts.margin >> level)
+        ok = interior_mask(ras.part_id, margin)[rows, cols] & facing
+        if margin > 1:
+            thin = np.bincount(part[ok], minlength=len(self.body.parts)) < opts.min_part_pixels
+            if np.any(thin[part]):
+                ok |= interior_mask(ras.part_id, 1)[rows, cols] & facing & thin[part]
+        return ok
+
     def _template(self, img: Level, level: int, pose: Pose, ras: Raster | None = None) -> _Template:
         body, opts = self.body, self.options
         if ras is None:
             ras = self._raster(level, pose)
-        facing = -ras.normal_z > opts.min_facing
-        margin = max(1, opts.margin >> level)
-        ok = interior_mask(ras.part_id, margin) & facing
-        if margin > 1:
-            # a part too thin to keep pixels that far from its edges (a forearm seen at a distance) keeps
-            # those one pixel in instead of vanishing from the constraints
-            n_parts = len(body.parts)
-            kept = np.bincount(ras.part_id[ok].astype(np.intp), minlength=n_parts)
-            thin = np.nonzero(kept < opts.min_part_pixels)[0]
-            if len(thin):
-                ok |= interior_mask(ras.part_id, 1) & facing & np.isin(ras.part_id, thin)
-        rows, cols = np.nonzero(ok)
+        rows, cols = np.nonzero(ras.part_id >= 0)
+        kept = self._kept(ras, level, ras.part_id[rows, cols].astype(np.intp), rows, cols)
+        rows, cols = rows[kept], cols[kept]
         if len(rows) > opts.max_points:
             pick = np.sort(self._rng.choice(len(rows), opts.max_points, replace=False))
             rows, cols = rows[pick], cols[pick]
@@ -1115,7 +1138,17 @@ class Tracker:
         return np.where(total > 20, np.bincount(tpl.part, tpl.weight * background, n) / np.maximum(total, 1e-9), 0.0)
 
     def _visible(self, key: _Template, level: int, pose: Pose, ras: Raster) -> _Template:
-        """The keyframe pixels not hidden at the current pose (z-buffer test against the raster at ``pose``)."""
+        """The first-frame model's pixels that the raster at ``pose`` shows: the z-buffer test against it.
+
+        A model pixel counts where the raster shows its own part at its depth. With
+        ``keyframe_like_template`` it must also be one that :meth:`_kept` would take for a fresh template,
+        facing the camera and inside its part's silhouette as the part is seen now, and it weighs the
+        lesser of its facing then and now. Why: a model pixel taken face-on in the first frame may now lie
+        at its part's edge, beside another part or the background, or at a grazing angle, where its
+        brightness mixes with its neighbours'. Counted there, such pixels can cost the true pose more than
+        a slightly wrong one, which the solve then moves to (BENCHMARKS.md, "The first-frame model seen as
+        a fresh template"; not the default, being worse over 300 frames).
+        """
         body = self.body
         cam = self._camera(level, pose)
         pts = _world_points(_joint_frames(body, self._data), key)
@@ -1124,12 +1157,18 @@ class Tracker:
         r = np.floor(uv[:, 1]).astype(np.intp)
         h, w = ras.part_id.shape
         inside = (c >= 0) & (r >= 0) & (c < w) & (r < h)
-        vis = np.zeros(len(pts), dtype=bool)
         ci, ri = c[inside], r[inside]
-        vis[inside] = (ras.part_id[ri, ci] == key.part[inside]) & (
-            np.abs(ras.points[ri, ci, 2] - pts[inside, 2]) < 0.03
-        )
-        return replace(key, weight=key.weight * vis)
+        shown = (ras.part_id[ri, ci] == key.part[inside]) & (np.abs(ras.points[ri, ci, 2] - pts[inside, 2]) < 0.03)
+        if not self.options.keyframe_like_template:
+            vis = np.zeros(len(pts), dtype=bool)
+            vis[inside] = shown
+            return replace(key, weight=key.weight * vis)
+        ri, ci = ri[shown], ci[shown]
+        seen = np.flatnonzero(inside)[shown]
+        seen = seen[self._kept(ras, level, key.part[seen], ri, ci)]
+        weight = np.zeros(len(pts))
+        weight[seen] = np.minimum(key.weight[seen], np.clip(-ras.normal_z[r[seen], c[seen]], 0, 1))
+        return replace(key, weight=weight)
 
     def _align(
         self, img: Level, level: int, pose: Pose, tpl: _Template, iterations: int

@@ -10,6 +10,7 @@ from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.image import pyramid
 from pintrack.metrics import FrameErrors, frame_errors
 from pintrack.pose import Pose
+from pintrack.raster import interior_mask
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
@@ -353,6 +354,42 @@ def test_the_fitted_light_relights_the_first_frame_model_after_a_turn(body):
             tracker._light = tracker._fit_light(level, key, pose)
         rms[lighting] = tracker._evaluate(level, 0, pose, key, []).stats[0]
     assert rms[True] < 0.65 * rms[False]
+
+
+def test_the_first_frame_model_counts_only_the_pixels_a_fresh_template_would_take(body):
+    """40 degrees into a turn, at the true pose, the model's counted pixels face the camera and lie inside
+    their parts' silhouettes, weighing no more than they face now; the pixels left out (at the parts' edges,
+    turned to a grazing angle, though not hidden) fit the frame far worse than those kept (rendered without
+    shading, so that what is left of the residual is the texture's resampling)."""
+    m = _turning(body, 21, 2.0)
+    video = list(frames(body, m, RenderOptions(noise_sigma=0, jpeg_quality=0, shading=False)))
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(keyframe_like_template=True))
+    tracker.step(video[0])
+    assert tracker._keys is not None
+    model = tracker._keys[0]
+    pose = Pose(m.q[20], float(m.scale[20]))
+    ras = tracker._raster(0, pose)
+    seen = tracker._visible(model, 0, pose, ras)
+    body.part_poses(pose.q, tracker._data)
+    pts = _world_points(_joint_frames(body, tracker._data), model)
+    uv = tracker._camera(0, pose).project(pts)
+    cols, rows = np.floor(uv[:, 0]).astype(int), np.floor(uv[:, 1]).astype(int)
+    inside = (cols >= 0) & (rows >= 0) & (cols < ras.part_id.shape[1]) & (rows < ras.part_id.shape[0])
+    cols, rows = np.where(inside, cols, 0), np.where(inside, rows, 0)
+    unhidden = inside & (ras.part_id[rows, cols] == model.part) & (np.abs(ras.points[rows, cols, 2] - pts[:, 2]) < 0.03)
+    counted = seen.weight > 0
+    facing_now = -ras.normal_z[rows, cols]
+    assert np.all(unhidden[counted])
+    assert np.all(facing_now[counted] > tracker.options.min_facing)
+    assert np.all(interior_mask(ras.part_id, 1)[rows, cols][counted])
+    assert np.all(seen.weight <= np.minimum(model.weight, np.clip(facing_now, 0, None)) + 1e-12)
+    left_out = unhidden & ~counted
+    assert 0.05 * counted.sum() < left_out.sum() < counted.sum()
+    level = pyramid(np.asarray(video[20]), 1)[0]
+    tracker._light = np.zeros(3)
+    rms = [tracker._evaluate(level, 0, pose, _merged([replace(model, weight=model.weight * sel)], len(body.parts)),
+                             []).stats[0] for sel in (counted, left_out)]
+    assert rms[0] < 0.5 * rms[1]  # measured: 3.0 against 10.4 grey levels
 
 
 def test_a_whole_body_turn_is_tracked_closer_with_the_light_fitted(body):
