@@ -1163,11 +1163,11 @@ class Tracker:
             vis = np.zeros(len(pts), dtype=bool)
             vis[inside] = shown
             return replace(key, weight=key.weight * vis)
-        ri, ci = ri[shown], ci[shown]
-        seen = np.flatnonzero(inside)[shown]
-        seen = seen[self._kept(ras, level, key.part[seen], ri, ci)]
+        seen, ri, ci = np.flatnonzero(inside)[shown], ri[shown], ci[shown]
+        kept = self._kept(ras, level, key.part[seen], ri, ci)
+        seen, ri, ci = seen[kept], ri[kept], ci[kept]
         weight = np.zeros(len(pts))
-        weight[seen] = np.minimum(key.weight[seen], np.clip(-ras.normal_z[r[seen], c[seen]], 0, 1))
+        weight[seen] = np.minimum(key.weight[seen], np.clip(-ras.normal_z[ri, ci], 0, 1))
         return replace(key, weight=weight)
 
     def _align(
