@@ -207,6 +207,24 @@ class TrackerOptions:
             3.34 / 11.78 -> 1.79 / 3.01 / 10.17 (19 meeting against 21; lower on 28, higher on 16). Weights 0.5
             and 2 did no better than 1 on seeds 0-7, nor did the mean evidence under the silhouette instead of
             its sum (BENCHMARKS.md).
+        sweep_every: with ``search``, every this many frames each chain of ``sweep_parts`` is searched for
+            as a lost one is, though the background test has not marked it lost, one chain a frame in turn (0:
+            off, the default). The restart from the search's pick then judges it as it does any chain, by its
+            pixels' photometric cost. The background test marks a limb lost only where its pixels are seen to
+            move with the background; one that slips onto the torso, or over a background that barely moves,
+            is seldom marked, and so seldom searched: on the core issue's 131_01 rendering the left arm is
+            over 30 px off on 39 of the frames from 49 on, marked lost on 4 of them and searched on 2.
+            At 5 on the arms, on the held-out seeds 40-52 of Tai Chi and the CMU clips (52 90-frame
+            renderings) the geometric mean of the median errors / mean error / mean worst frame went 1.67 /
+            2.86 / 9.99 -> 1.67 / 2.60 / 8.84 px (31 renderings meeting the core issue's bars against 25; the
+            median lower on 32, higher on 20), and over 300 frames (seeds 0-3 of six families, 24) 3.76 /
+            5.01 / 14.78 -> 3.12 / 4.49 / 12.92 (the median lower on 16). Every 10 frames, on the arms or on
+            every limb, it gained nothing. On the core issue's bench the worst frame is within 10 px on three
+            renderings of four (two without), 131_01's still 12.55 px. It is not the default for its cost: a
+            search takes about 55 ms, and the bench ran at 10-19 frames per second against 16-27
+            (BENCHMARKS.md, "Sweeping the arms").
+        sweep_parts: the chains ``sweep_every`` sweeps: those carrying a part whose name holds one of these
+            (case-insensitive). ``("hand",)``: the arms, on the default body and on the Xsens one.
         restart_coverage: at the restart after a search or recall, a lost chain takes its angles from the
             solution whose chain covers the most foreground (:func:`pintrack.search.coverage_scores`, as in the
             search) if it leads every other solution by more than this, whatever their photometric costs;
@@ -289,6 +307,8 @@ class TrackerOptions:
     search_every: int = 5
     search_min_seen: float = 0.15
     search_coverage: float = 1.0
+    sweep_every: int = 0
+    sweep_parts: tuple[str, ...] = ("hand",)
     restart_coverage: float = 0.1
     foreground_weight: float = 20.0
     keyframe_like_template: bool = False
@@ -388,7 +408,7 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "max_points": (1, np.inf), "damping": (0.0, np.inf), "min_facing": (-1.0, 1.0), "tolerance_px": (0.0, np.inf),
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
-    "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0),
+    "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0), "sweep_every": (0, np.inf),
     "search_coverage": (0.0, np.inf), "restart_coverage": (0.0, 2.0), "blas_threads": (0, np.inf),
     "foreground_weight": (0.0, np.inf),
 }
@@ -651,6 +671,9 @@ class Tracker:
         self._shapes: list[ChainShapes] | None = None  # the chains' ellipsoids, for the search's coverage, likewise
         self._part_models: dict[int, PartModel] = {}  # chain -> its first-frame model at full resolution
         self._search_frame = [-(10**9)] * len(body.chains)  # the frame each chain was last searched in
+        marks = [m.lower() for m in self.options.sweep_parts]
+        self._sweep_chains = [c for c, chain in enumerate(body.chains)
+                              if any(m in body.parts[k].name.lower() for k in chain.parts for m in marks)]
         self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
         ends = []
         for k, p in enumerate(body.parts):
@@ -742,6 +765,7 @@ class Tracker:
         recalled, lost_chains = self._recall(pose, parts) if opts.recall else (None, [])
         starts = [] if recalled is None else [recalled]
         due = [c for c in lost_chains if self._index - self._search_frame[c] >= opts.search_every]
+        due += self._swept(lost_chains)
         if opts.search and due and self._keys is not None:
             for c in due:
                 self._search_frame[c] = self._index
@@ -931,6 +955,20 @@ class Tracker:
                     q[idx] = kept
                     recalled = True
         return (Pose(q, pose.scale_px_per_m) if recalled else None), lost_chains
+
+    def _swept(self, lost_chains: list[int]) -> list[int]:
+        """The chains of ``TrackerOptions.sweep_every``'s sweep due this frame that are not among ``lost_chains``.
+
+        Each of the sweep's n chains comes round every ``sweep_every`` frames, the i-th ``i * sweep_every / n``
+        frames after the first, so that a frame seldom searches two; none sooner than ``search_every`` after
+        its last search.
+        """
+        every, chains = self.options.sweep_every, self._sweep_chains
+        if not (every and self.options.search):
+            return []
+        return [c for i, c in enumerate(chains) if c not in lost_chains
+                and (self._index + i * every // len(chains)) % every == 0
+                and self._index - self._search_frame[c] >= self.options.search_every]
 
     def _searched(self, img: Level, pose: Pose, chains: list[int]) -> Pose:
         """``pose`` with each of ``chains`` put where its first-frame appearance fits ``img`` (full resolution) best.

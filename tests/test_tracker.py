@@ -236,7 +236,8 @@ def test_a_step_runs_the_blas_on_the_threads_asked_for_and_restores_them(body, m
 @pytest.mark.parametrize(("option", "value"), [("max_points", 0), ("margin", -1), ("min_facing", 1.5),
                                                ("damping", -1e-3), ("reparam_from_deg", 95.0), ("levels", -1),
                                                ("iterations", 0), ("fine_iterations", -1), ("search_every", 0),
-                                               ("search_min_seen", 1.5), ("blas_threads", -1)])
+                                               ("search_min_seen", 1.5), ("blas_threads", -1),
+                                               ("sweep_every", -1)])
 def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
     with pytest.raises(InitError, match=f"tracker option {option}={value!r} must be within"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(**{option: value}))
@@ -445,6 +446,57 @@ def test_a_limb_that_jumped_beyond_the_solves_reach_is_searched_for_and_found(bo
     assert TrackerOptions().search
     assert found.px[:6].max() < 1.0 and found.px[8:].max() < 1.5
     assert lost.px[8:].min() > 2.5 * found.px[8:].max()
+
+
+@pytest.mark.parametrize("every", [0, 2])
+def test_a_limb_lost_where_the_background_test_cannot_see_it_is_found_by_the_sweep(body, every):
+    """After frame 5 the tracker's left arm is swung 60 degrees back at the shoulder, and that is what it
+    remembers of the arm too. Over a still background the arm's pixels cannot be seen to move with it, so
+    the arm is never marked lost, and with the velocity restarts off nothing else brings it back: it stays
+    off. The sweep searches it anyway (``sweep_every``) and finds it."""
+    m = taichi_motion(body, 16)
+    render = RenderOptions(background_speed_px=0.0)
+    arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
+    idx = list(arm.q_index)
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(restarts=(), sweep_every=every))
+    res = []
+    for k, frame in enumerate(frames(body, m, render)):
+        result = tracker.step(frame)
+        if k == 5:
+            q = tracker.pose.q.copy()
+            q[idx[0]] -= np.radians(60.0)
+            tracker.pose = tracker._prev_pose = Pose(body.clip(q), tracker.pose.scale_px_per_m)
+            tracker._memory[body.chains.index(arm)] = tracker.pose.q[idx].copy()
+            result = replace(result, q=tracker.pose.q.copy())
+        res.append(result)
+    err = _scored(body, m, res, render)
+    assert err.px[:5].max() < 0.5
+    if every:
+        assert err.px[9:].max() < 1.0
+    else:
+        assert err.px[9:].min() > 3.0
+    assert TrackerOptions().sweep_every == 0
+
+
+def test_the_sweep_searches_each_of_its_chains_in_turn(body, monkeypatch):
+    """The sweep's chains are the arms (``sweep_parts``): each is searched every ``sweep_every`` frames,
+    the two half a period apart, though neither is marked lost."""
+    searched: list[tuple[int, list[int]]] = []
+    original = Tracker._searched
+
+    def spy(self: Tracker, img, pose: Pose, chains: list[int]) -> Pose:
+        searched.append((self._index, list(chains)))
+        return original(self, img, pose, chains)
+
+    monkeypatch.setattr(Tracker, "_searched", spy)
+    m = taichi_motion(body, 12)
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(sweep_every=6, search_every=1))
+    arms = [i for i, c in enumerate(body.chains) if c.name.split("_")[1] == "shoulder"]
+    assert tracker._sweep_chains == arms
+    for frame in frames(body, m, RenderOptions()):
+        tracker.step(frame)
+    # nothing is lost on this clip, so every search is the sweep's: the right arm at 3 and 9, the left at 6
+    assert searched == [(3, [arms[1]]), (6, [arms[0]]), (9, [arms[1]])]
 
 
 def test_the_trackers_background_mosaic_tells_the_performer_from_the_moving_background(body):
