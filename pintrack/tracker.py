@@ -671,9 +671,12 @@ class Tracker:
         self._shapes: list[ChainShapes] | None = None  # the chains' ellipsoids, for the search's coverage, likewise
         self._part_models: dict[int, PartModel] = {}  # chain -> its first-frame model at full resolution
         self._search_frame = [-(10**9)] * len(body.chains)  # the frame each chain was last searched in
-        marks = [m.lower() for m in self.options.sweep_parts]
+        marks = (self.options.sweep_parts,) if isinstance(self.options.sweep_parts, str) else self.options.sweep_parts
         self._sweep_chains = [c for c, chain in enumerate(body.chains)
-                              if any(m in body.parts[k].name.lower() for k in chain.parts for m in marks)]
+                              if any(m.lower() in body.parts[k].name.lower() for k in chain.parts for m in marks)]
+        if self.options.sweep_every and not self._sweep_chains:
+            raise NameNotFoundError("sweep part", ", ".join(marks), [p.name for c in body.chains for p in
+                                                                     (body.parts[k] for k in c.parts)])
         self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
         ends = []
         for k, p in enumerate(body.parts):

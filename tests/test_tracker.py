@@ -475,7 +475,14 @@ def test_a_limb_lost_where_the_background_test_cannot_see_it_is_found_by_the_swe
         assert err.px[9:].max() < 1.0
     else:
         assert err.px[9:].min() > 3.0
+        assert tracker._search_frame[body.chains.index(arm)] < 0  # never marked lost, so never searched
     assert TrackerOptions().sweep_every == 0
+
+
+def test_a_sweep_of_parts_the_body_lacks_is_refused_with_the_limbs_parts(body):
+    with pytest.raises(NameNotFoundError, match=r"sweep part 'wing' not in \[left_thigh, left_calf, left_upper_arm"):
+        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(sweep_every=5, sweep_parts=("wing",)))
+    Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(sweep_parts=("wing",)))  # no sweep, nothing to find
 
 
 def test_the_sweep_searches_each_of_its_chains_in_turn(body, monkeypatch):
