@@ -218,7 +218,7 @@ class TrackerOptions:
             renderings) the geometric mean of the median errors / mean error / mean worst frame went 1.67 /
             2.86 / 9.99 -> 1.67 / 2.60 / 8.84 px (31 renderings meeting the core issue's bars against 25; the
             median lower on 32, higher on 20), and over 300 frames (seeds 0-3 of six families, 24) 3.76 /
-            5.01 / 14.78 -> 3.12 / 4.49 / 12.92 (the median lower on 16). Every 10 frames, on the arms or on
+            5.01 / 14.78 -> 2.78 / 4.17 / 12.24 (the median lower on 17). Every 10 frames, on the arms or on
             every limb, it gained nothing. On the core issue's bench the worst frame is within 10 px on three
             renderings of four (two without), 131_01's still 12.55 px. It is not the default for its cost: a
             search takes about 55 ms, and the bench ran at 10-19 frames per second against 16-27
