@@ -675,8 +675,8 @@ class Tracker:
         self._sweep_chains = [c for c, chain in enumerate(body.chains)
                               if any(m.lower() in body.parts[k].name.lower() for k in chain.parts for m in marks)]
         if self.options.sweep_every and not self._sweep_chains:
-            raise NameNotFoundError("sweep part", ", ".join(marks), [p.name for c in body.chains for p in
-                                                                     (body.parts[k] for k in c.parts)])
+            raise NameNotFoundError("sweep part", ", ".join(marks), [body.parts[k].name for c in body.chains
+                                                                     for k in c.parts])
         self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
         ends = []
         for k, p in enumerate(body.parts):
