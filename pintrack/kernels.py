@@ -8,7 +8,9 @@ compiled passes instead (about 0.5 ms against 1.2 ms for the numpy code it repla
 gain and offset, the robust cost). The decomposition of a spherical joint's rotation into its URDF angles
 (:func:`pintrack.reparam.decompose`), called at every step for every re-parametrised joint, is here too, and
 the z-buffer loop of :func:`pintrack.raster.rasterize` (0.4 ms a full frame against 1.8 ms in numpy, which
-made a dozen full-frame temporaries per part).
+made a dozen full-frame temporaries per part). So are the search's scores (:mod:`pintrack.search`): each
+sample's chain frames composed and every model point sampled in one pass, 4 to 7 times faster than the numpy
+code they replaced, which built a (samples, points) array for each of a dozen steps.
 
 Everything compiles on first use (10-15 s, once: numba's ``cache=True`` keeps the machine code
 beside this file, or under the user's cache directory where that is not writable); :func:`warm_up` does it
@@ -414,6 +416,12 @@ def warm_up() -> float:
     spherical_angles(np.eye(3), np.eye(3), np.eye(3), np.zeros(3), -np.ones(3), np.ones(3))
     raster_ellipsoids(2, 2, 1.0, np.ones(2), np.zeros((1, 3)), np.eye(3)[None], np.array([[0, 2, 0, 2]]))
     outside_rows(np.zeros((2, 2, 3), dtype=np.float32), zeros, part, ones > 0, ones, 1.0, np.zeros(2), 1.0, 1.0, 1)
+    one_joint, angles = np.eye(4)[None], np.zeros((2, 1))
+    appearance_ncc(np.zeros((2, 2, 3), dtype=np.float32), np.eye(4), one_joint, np.eye(3)[:1], angles, part, part,
+                   zeros, zeros, ones, ones, ones, 1.0, np.zeros(2), 0.5, np.zeros(3))
+    coverage_sums(np.zeros((2, 2), dtype=np.float32), np.eye(4), one_joint, np.eye(3)[:1], angles, part[:1],
+                  zeros[:1], np.eye(3)[None], np.ones((1, 3)), 1.0, np.zeros(2), np.zeros((2, 2)))
+    distinct_best(angles, np.arange(2), np.ones(1, dtype=bool), 0.1, 1)
     return time.perf_counter() - start
 
 
@@ -607,3 +615,253 @@ def _nearest_within_limits(axes: Any, offset: Any, rotation: Any, start: Any, lo
             break
         a, cost, r_rot = trial, t_cost, t_rot
     return a
+
+
+# --- the search's scores (pintrack.search): every sample of a chain's angles, all its points, in one pass ---
+
+
+@njit(cache=True, nogil=True)
+def _chain_frames(parent: Any, placements: Any, axes: Any, angles: Any, out: Any) -> None:  # pragma: no cover
+    """Writes into ``out`` (J, 3, 4) the camera-frame placements of a chain's joints at ``angles`` (J,).
+
+    ``parent @ M_1 @ Rot(a_1, q_1) @ ... @ M_j @ Rot(a_j, q_j)``, as :meth:`pintrack.search.ChainKinematics.frames`.
+    """
+    cur = np.empty((3, 4))
+    tmp = np.empty((3, 4))
+    for i in range(3):
+        for j in range(4):
+            cur[i, j] = parent[i, j]
+    for k in range(angles.shape[0]):
+        m = placements[k]
+        for i in range(3):  # cur @ M (both rigid: the bottom rows are 0 0 0 1)
+            for j in range(4):
+                tmp[i, j] = cur[i, 0] * m[0, j] + cur[i, 1] * m[1, j] + cur[i, 2] * m[2, j]
+            tmp[i, 3] += cur[i, 3]
+        ax, ay, az = axes[k, 0], axes[k, 1], axes[k, 2]
+        s, c = np.sin(angles[k]), np.cos(angles[k])
+        t = 1.0 - c  # Rodrigues: c I + s [a]x + (1 - c) a a^T
+        r00, r01, r02 = c + t * ax * ax, t * ax * ay - s * az, t * ax * az + s * ay
+        r10, r11, r12 = t * ax * ay + s * az, c + t * ay * ay, t * ay * az - s * ax
+        r20, r21, r22 = t * ax * az - s * ay, t * ay * az + s * ax, c + t * az * az
+        for i in range(3):
+            a0, a1, a2 = tmp[i, 0], tmp[i, 1], tmp[i, 2]
+            cur[i, 0] = a0 * r00 + a1 * r10 + a2 * r20
+            cur[i, 1] = a0 * r01 + a1 * r11 + a2 * r21
+            cur[i, 2] = a0 * r02 + a1 * r12 + a2 * r22
+            cur[i, 3] = tmp[i, 3]
+            for j in range(4):
+                out[k, i, j] = cur[i, j]
+
+
+@njit(cache=True, nogil=True)
+def _appearance(stack: Any, parent: Any, placements: Any, axes: Any, angles: Any, joint: Any, part: Any, local: Any,
+                normal: Any, value: Any, shade_then: Any, weight: Any, n_parts: int, scale: float, cx: float,
+                cy: float, min_facing: float, light: Any) -> Any:  # pragma: no cover
+    n_samples, n = angles.shape[0], joint.shape[0]
+    h, w = stack.shape[0], stack.shape[1]
+    frames = np.empty((angles.shape[1], 3, 4))
+    sums = np.empty((n_parts, 6))
+    total = 0.0
+    for i in range(n):
+        total += weight[i]
+    out = np.empty(n_samples)
+    for s in range(n_samples):
+        _chain_frames(parent, placements, axes, angles[s], frames)
+        sums[:] = 0.0
+        for i in range(n):
+            f = frames[joint[i]]
+            nx, ny, nz = normal[i, 0], normal[i, 1], normal[i, 2]
+            facing = -(f[2, 0] * nx + f[2, 1] * ny + f[2, 2] * nz)
+            if not facing > min_facing:
+                continue
+            lx, ly, lz = local[i, 0], local[i, 1], local[i, 2]
+            u = (f[0, 0] * lx + f[0, 1] * ly + f[0, 2] * lz + f[0, 3]) * scale + cx - 0.5
+            v = (f[1, 0] * lx + f[1, 1] * ly + f[1, 2] * lz + f[1, 3]) * scale + cy - 0.5
+            if not (u >= 0.0 and v >= 0.0 and u <= w - 1.0 and v <= h - 1.0):
+                continue
+            u0, v0 = int(u), int(v)
+            u1, v1 = min(u0 + 1, w - 1), min(v0 + 1, h - 1)
+            fu, fv = u - u0, v - v0
+            y = ((1.0 - fv) * ((1.0 - fu) * stack[v0, u0, 0] + fu * stack[v0, u1, 0])
+                 + fv * ((1.0 - fu) * stack[v1, u0, 0] + fu * stack[v1, u1, 0]))
+            now = ((f[0, 0] * nx + f[0, 1] * ny + f[0, 2] * nz) * light[0]
+                   + (f[1, 0] * nx + f[1, 1] * ny + f[1, 2] * nz) * light[1] - facing * light[2])
+            x = value[i] * (1.0 + max(now, 0.0)) / shade_then[i]
+            wi = weight[i]
+            k = part[i]
+            sums[k, 0] += wi
+            sums[k, 1] += wi * x
+            sums[k, 2] += wi * y
+            sums[k, 3] += wi * x * x
+            sums[k, 4] += wi * y * y
+            sums[k, 5] += wi * x * y
+        score = 0.0
+        for k in range(n_parts):
+            sw = sums[k, 0]
+            if sw > 5.0:
+                mx, my = sums[k, 1] / sw, sums[k, 2] / sw
+                vx, vy = sums[k, 3] / sw - mx * mx, sums[k, 4] / sw - my * my
+                cxy = sums[k, 5] / sw - mx * my
+                score += cxy / np.sqrt(max(vx * vy, 1e-9)) * sw
+        out[s] = score / max(total, 1e-9)
+    return out
+
+
+def appearance_ncc(
+    stack: NDArray[np.float32], parent: NDArray[np.float64], placements: NDArray[np.float64],
+    axes: NDArray[np.float64], angles: NDArray[np.float64], joint: NDArray[np.intp], part: NDArray[np.intp],
+    local: NDArray[np.float64], normal: NDArray[np.float64], value: NDArray[np.float64],
+    shade_then: NDArray[np.float64], weight: NDArray[np.float64], scale_px_per_m: float, centre: NDArray[np.float64],
+    min_facing: float, light: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The appearance score of each sample of a chain's angles (:func:`pintrack.search.appearance_scores`).
+
+    Per sample, the chain's joint frames are composed, each model point facing the camera by more than
+    ``min_facing`` and inside the image is sampled (bilinear at pixel centres, as
+    :meth:`pintrack.image.Level.sample`), and its brightness relit; each part's weighted normalised
+    cross-correlation, times its seen weight, is summed over the parts and divided by the model's weight.
+
+    Args:
+        stack: (H, W, 3) float32 the level's (I, Ix, Iy) [grey, grey/px] (only I is read).
+        parent: (4, 4) float64 camera-frame placement of the chain's parent joint [m].
+        placements: (J, 4, 4) float64 each joint's placement in its parent's frame [m].
+        axes: (J, 3) float64 the joints' unit axes in their own frames.
+        angles: (S, J) float64 the samples [rad].
+        joint: (N,) int the chain joint carrying each model point.
+        part: (N,) int each point's part, 0..K-1.
+        local: (N, 3) float64 points in their joint's frame [m].
+        normal: (N, 3) float64 unit normals in their joint's frame.
+        value: (N,) float64 the model's brightness [grey].
+        shade_then: (N,) float64 each point's shading when the model was taken (:func:`pintrack.lighting.shading`).
+        weight: (N,) float64 the points' weights.
+        scale_px_per_m: the level's projection scale [px/m].
+        centre: (2,) float64 the level's image centre [px].
+        min_facing: the least cosine between a seen point's normal and the direction to the camera.
+        light: (3,) float64 the camera-frame light (zero: none).
+
+    Returns:
+        (S,) float64 scores in [-1, 1].
+    """
+    f = np.float64
+    n_parts = int(part.max()) + 1 if len(part) else 1
+    return np.asarray(_appearance(
+        stack, np.ascontiguousarray(parent, dtype=f), np.ascontiguousarray(placements, dtype=f),
+        np.ascontiguousarray(axes, dtype=f), np.ascontiguousarray(angles, dtype=f), np.ascontiguousarray(joint),
+        np.ascontiguousarray(part), np.ascontiguousarray(local, dtype=f), np.ascontiguousarray(normal, dtype=f),
+        np.ascontiguousarray(value, dtype=f), np.ascontiguousarray(shade_then, dtype=f),
+        np.ascontiguousarray(weight, dtype=f), n_parts, float(scale_px_per_m), float(centre[0]), float(centre[1]),
+        float(min_facing), np.ascontiguousarray(light, dtype=f)))
+
+
+@njit(cache=True, nogil=True)
+def _coverage(evidence: Any, parent: Any, placements: Any, axes: Any, angles: Any, joint: Any, centre: Any,
+              rotation: Any, a2: Any, scale: float, cx: float, cy: float, disc: Any) -> Any:  # pragma: no cover
+    n_samples, n_parts, n_disc = angles.shape[0], joint.shape[0], disc.shape[0]
+    h, w = evidence.shape[0], evidence.shape[1]
+    frames = np.empty((angles.shape[1], 3, 4))
+    ax = np.empty((3, 3))
+    out = np.empty(n_samples)
+    for s in range(n_samples):
+        _chain_frames(parent, placements, axes, angles[s], frames)
+        total = 0.0
+        for k in range(n_parts):
+            f = frames[joint[k]]
+            c = centre[k]
+            u = (f[0, 0] * c[0] + f[0, 1] * c[1] + f[0, 2] * c[2] + f[0, 3]) * scale + cx
+            v = (f[1, 0] * c[0] + f[1, 1] * c[1] + f[1, 2] * c[2] + f[1, 3]) * scale + cy
+            for i in range(2):  # only the image rows of the ellipsoid's axes count under orthography
+                for j in range(3):
+                    ax[i, j] = f[i, 0] * rotation[k, 0, j] + f[i, 1] * rotation[k, 1, j] + f[i, 2] * rotation[k, 2, j]
+            c00, c10, c11 = 0.0, 0.0, 0.0
+            for j in range(3):
+                c00 += ax[0, j] * ax[0, j] * a2[k, j]
+                c10 += ax[1, j] * ax[0, j] * a2[k, j]
+                c11 += ax[1, j] * ax[1, j] * a2[k, j]
+            c00, c10, c11 = c00 * scale * scale, c10 * scale * scale, c11 * scale * scale
+            l00 = np.sqrt(max(c00, 1e-12))
+            l10 = c10 / l00
+            l11 = np.sqrt(max(c11 - l10 * l10, 0.0))
+            seen = 0.0
+            for d in range(n_disc):
+                x = u + l00 * disc[d, 0]
+                y = v + l10 * disc[d, 0] + l11 * disc[d, 1]
+                col, row = int(np.floor(x)), int(np.floor(y))
+                if col >= 0 and col < w and row >= 0 and row < h:
+                    seen += evidence[row, col]
+            total += np.pi * l00 * l11 * seen / n_disc
+        out[s] = total
+    return out
+
+
+def coverage_sums(
+    evidence: NDArray[np.float32], parent: NDArray[np.float64], placements: NDArray[np.float64],
+    axes: NDArray[np.float64], angles: NDArray[np.float64], joint: NDArray[np.intp], centre: NDArray[np.float64],
+    rotation: NDArray[np.float64], semi_axes: NDArray[np.float64], scale_px_per_m: float,
+    image_centre: NDArray[np.float64], disc: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The foreground evidence each sample of a chain's angles covers (:func:`pintrack.search.coverage_scores`).
+
+    Args:
+        evidence: (H, W) float32 the frame's foreground evidence in [-1, 1].
+        parent: (4, 4) float64 camera-frame placement of the chain's parent joint [m].
+        placements: (J, 4, 4) float64 each joint's placement in its parent's frame [m].
+        axes: (J, 3) float64 the joints' unit axes in their own frames.
+        angles: (S, J) float64 the samples [rad].
+        joint: (K,) int the chain joint carrying each part.
+        centre: (K, 3) float64 the ellipsoids' centres in their joint's frame [m].
+        rotation: (K, 3, 3) float64 their axes (columns) in their joint's frame.
+        semi_axes: (K, 3) float64 their semi-axes [m].
+        scale_px_per_m: the evidence's projection scale [px/m].
+        image_centre: (2,) float64 its image centre [px].
+        disc: (D, 2) float64 points spread evenly over the unit disc.
+
+    Returns:
+        (S,) float64 the sum over the parts of the mean evidence under each part's silhouette times its area [px^2].
+    """
+    f = np.float64
+    return np.asarray(_coverage(
+        np.ascontiguousarray(evidence, dtype=np.float32), np.ascontiguousarray(parent, dtype=f),
+        np.ascontiguousarray(placements, dtype=f), np.ascontiguousarray(axes, dtype=f),
+        np.ascontiguousarray(angles, dtype=f), np.ascontiguousarray(joint), np.ascontiguousarray(centre, dtype=f),
+        np.ascontiguousarray(rotation, dtype=f), np.ascontiguousarray(semi_axes, dtype=f) ** 2,
+        float(scale_px_per_m), float(image_centre[0]), float(image_centre[1]), np.ascontiguousarray(disc, dtype=f)))
+
+
+@njit(cache=True, nogil=True)
+def _distinct(pool: Any, order: Any, joints: Any, apart: float, keep: int) -> Any:  # pragma: no cover
+    chosen = np.empty(keep, dtype=np.intp)
+    n = 0
+    for i in order:
+        far = True
+        for c in range(n):
+            d = 0.0
+            for m in range(pool.shape[1]):
+                if joints[m]:
+                    d = max(d, abs(pool[i, m] - pool[chosen[c], m]))
+            if d <= apart:
+                far = False
+                break
+        if far:
+            chosen[n] = i
+            n += 1
+            if n == keep:
+                break
+    return chosen[:n]
+
+
+def distinct_best(pool: NDArray[np.float64], order: NDArray[np.intp], joints: NDArray[np.bool_], apart: float,
+                  keep: int) -> NDArray[np.intp]:
+    """Indices of the best samples that are not near copies of better ones (:func:`pintrack.search._distinct`).
+
+    Args:
+        pool: (M, J) float64 the samples [rad].
+        order: (M,) int the samples, best first.
+        joints: (J,) bool the joints compared.
+        apart: a pick differs from every earlier one by more than this at some compared joint [rad].
+        keep: how many to pick at most.
+
+    Returns:
+        (<= keep,) int the picks, best first.
+    """
+    return np.asarray(_distinct(np.ascontiguousarray(pool, dtype=np.float64), np.ascontiguousarray(order),
+                                np.ascontiguousarray(joints), float(apart), int(keep)))

@@ -7,10 +7,11 @@ by how well the first-frame appearance model of the chain's parts correlates wit
 sample puts them; the best samples are sampled around again, more narrowly. The winner is only a start:
 the tracker solves from it and keeps it if its photometric cost is lower (``Tracker._restart``).
 
-Each sample's joint frames are composed here in numpy, all samples at once, rather than by a Pinocchio
-forward-kinematics call per sample: the chain's joints are revolutes in series, so a sample's placement
-of joint ``j`` is ``parent @ M_1 @ Rot(a_1, q_1) @ ... @ M_j @ Rot(a_j, q_j)``, with ``M`` Pinocchio's joint
-placements and ``a`` the joints' axes.
+Each sample's joint frames are composed directly rather than by a Pinocchio forward-kinematics call per
+sample: the chain's joints are revolutes in series, so a sample's placement of joint ``j`` is
+``parent @ M_1 @ Rot(a_1, q_1) @ ... @ M_j @ Rot(a_j, q_j)``, with ``M`` Pinocchio's joint placements and ``a``
+the joints' axes (:meth:`ChainKinematics.frames`; the scores compose them in compiled code,
+:mod:`pintrack.kernels`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from numpy.typing import NDArray
 from pintrack.body import Body, Chain, _joint_axes
 from pintrack.camera import Camera
 from pintrack.image import Level
+from pintrack.kernels import appearance_ncc, coverage_sums, distinct_best
 from pintrack.lighting import shading
 
 
@@ -186,29 +188,9 @@ def appearance_scores(kin: ChainKinematics, model: PartModel, parent: NDArray[np
     Returns:
         (H,) float64 scores in [-1, 1].
     """
-    h, n = len(angles), len(model.local)
-    pts, normal = _placed(kin, model, parent, angles)
-    samp, inside = img.sample(cam.project(np.moveaxis(pts, 1, 2)).reshape(-1, 2))
-    y = samp[:, 0].reshape(h, n).astype(np.float64)
-    w = model.weight * ((-normal[:, 2] > min_facing) & inside.reshape(h, n))
-    x = model.value * (shading(np.einsum("hjn->hnj", normal).reshape(-1, 3), light).reshape(h, n)
-                       / shading(model.normal_then, light))
-    n_parts = int(model.part.max()) + 1
-    total = float(model.weight.sum())
-    score = np.zeros(h)
-    for k in range(n_parts):
-        sel = np.flatnonzero(model.part == k)
-        wk, xk, yk = w[:, sel], x[:, sel], y[:, sel]
-        sw = wk.sum(axis=1)
-        sws = np.maximum(sw, 1e-9)
-        wx, wy = wk * xk, wk * yk
-        mx, my = wx.sum(axis=1) / sws, wy.sum(axis=1) / sws
-        vx = np.einsum("hn,hn->h", wx, xk) / sws - mx**2
-        vy = np.einsum("hn,hn->h", wy, yk) / sws - my**2
-        cxy = np.einsum("hn,hn->h", wx, yk) / sws - mx * my
-        ncc = cxy / np.sqrt(np.maximum(vx * vy, 1e-9))
-        score += np.where(sw > 5, ncc * sw, 0.0)
-    return score / max(total, 1e-9)
+    return appearance_ncc(img.stack, parent, kin.placements, kin.axes, angles, model.joint, model.part, model.local,
+                          model.normal, model.value, shading(model.normal_then, light), model.weight,
+                          cam.scale_px_per_m, cam.centre, min_facing, light)
 
 
 @dataclass(frozen=True)
@@ -282,27 +264,11 @@ def coverage_scores(kin: ChainKinematics, coverage: Coverage, parent: NDArray[np
     """
     sh = coverage.shapes
     sel = np.flatnonzero(sh.joint <= (upto if upto is not None else len(kin.joints)))
-    frames = kin.frames(parent, angles)[:, sh.joint[sel]]  # (H, K, 4, 4)
     s = cam.scale_px_per_m
-    centre = np.einsum("hkij,kj->hki", frames[..., :3, :3], sh.centre[sel]) + frames[..., :3, 3]
-    axes = frames[..., :3, :3] @ sh.rotation[sel]  # (H, K, 3, 3) the ellipsoid axes in the camera frame
-    a2 = sh.semi_axes[sel] ** 2
-    cov = np.einsum("hkia,ka,hkja->hkij", axes[..., :2, :], a2, axes[..., :2, :]) * s**2  # (H, K, 2, 2) [px^2]
-    # the ellipse is {c + L u : |u| <= 1} with L L^T = cov (Cholesky, closed form for 2x2)
-    l00 = np.sqrt(np.maximum(cov[..., 0, 0], 1e-12))
-    l10 = cov[..., 1, 0] / l00
-    l11 = np.sqrt(np.maximum(cov[..., 1, 1] - l10**2, 0.0))
-    uv = cam.project(centre)  # (H, K, 2)
-    x = uv[..., None, 0] + l00[..., None] * _DISC[:, 0]
-    y = uv[..., None, 1] + l10[..., None] * _DISC[:, 0] + l11[..., None] * _DISC[:, 1]
-    ev = coverage.evidence
-    h, w = ev.shape
-    col, row = np.floor(x).astype(np.intp), np.floor(y).astype(np.intp)
-    inside = (col >= 0) & (col < w) & (row >= 0) & (row < h)
-    value = np.where(inside, ev[np.clip(row, 0, h - 1), np.clip(col, 0, w - 1)], 0.0)
-    area = np.pi * l00 * l11  # (H, K) [px^2]
-    largest = np.pi * s**2 * np.sort(a2, axis=1)[:, 1:].prod(axis=1) ** 0.5  # (K,) face-on area [px^2]
-    return np.asarray((area * value.mean(axis=-1)).sum(axis=1) / max(float(largest.sum()), 1e-9), dtype=np.float64)
+    covered = coverage_sums(coverage.evidence, parent, kin.placements, kin.axes, angles, sh.joint[sel], sh.centre[sel],
+                            sh.rotation[sel], sh.semi_axes[sel], s, cam.centre, _DISC)
+    largest = np.pi * s**2 * np.sort(sh.semi_axes[sel] ** 2, axis=1)[:, 1:].prod(axis=1) ** 0.5  # face-on [px^2]
+    return np.asarray(covered / max(float(largest.sum()), 1e-9), dtype=np.float64)
 
 
 def _subset(model: PartModel, keep: NDArray[np.bool_]) -> PartModel:
@@ -320,14 +286,7 @@ def _distinct(pool: NDArray[np.float64], scores: NDArray[np.float64], joints: ND
     forearm's pronation trading against the elbow's bend), so each seeds the next round only if it is
     not a near copy of a better one.
     """
-    order = np.argsort(-scores)
-    chosen: list[int] = []
-    for i in order:
-        if all(np.max(np.abs(pool[i, joints] - pool[j, joints])) > apart for j in chosen):
-            chosen.append(int(i))
-            if len(chosen) == keep:
-                break
-    return np.array(chosen, dtype=np.intp)
+    return distinct_best(pool, np.argsort(-scores), joints, apart, keep)
 
 
 def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.float64],

@@ -3,8 +3,9 @@ import pytest
 
 from pintrack.camera import Camera
 from pintrack.image import pyramid
-from pintrack.kernels import photometric_residuals, robust_sums
-from pintrack.lighting import relit
+from pintrack.kernels import appearance_ncc, coverage_sums, distinct_best, photometric_residuals, robust_sums
+from pintrack.lighting import relit, shading
+from pintrack.search import ChainKinematics
 from pintrack.tracker import TrackerOptions
 
 
@@ -138,3 +139,109 @@ def test_the_silhouette_rows_sample_the_distance_as_the_level_does_and_are_its_c
     rho = 20.0 * 0.5 * 9.0 * np.log1p((dist / 3.0) ** 2)
     assert np.isclose(cost, rho.sum()) and np.allclose(part_cost, np.bincount(part[index], rho, minlength=3))
     assert np.allclose(w, 20.0 / (1.0 + (dist / 3.0) ** 2))
+
+
+def _chain(body, name: str) -> tuple[ChainKinematics, np.ndarray]:
+    """A chain's kinematics and its parent's placement (4, 4) [m]: turned as at the neutral pose, at the origin."""
+    import pinocchio as pin
+
+    kin = ChainKinematics.of(body, next(c for c in body.chains if c.name.startswith(name)))
+    data = body.model.createData()
+    pin.forwardKinematics(body.model, data, body.neutral())
+    parent = data.oMi[kin.parent].homogeneous.copy()
+    parent[:3, 3] = 0.0
+    return kin, parent
+
+
+def test_the_appearance_scores_are_the_parts_weighted_correlations_at_the_composed_frames(body):
+    """Against numpy: the chain's frames composed as ``ChainKinematics.frames`` (itself checked against
+    Pinocchio), the frame sampled bilinearly at pixel centres (scipy's order-1 interpolation, the border
+    replicated), the model relit, each part's weighted correlation over its facing points inside the image."""
+    from scipy.ndimage import map_coordinates
+
+    rng = np.random.default_rng(7)
+    kin, parent = _chain(body, "left_shoulder")
+    cam = Camera(160, 120, 180.0)
+    stack = pyramid(rng.uniform(0, 255, (120, 160)).astype(np.float32), 1)[0].stack
+    n, n_j = 400, len(kin.joints)
+    joint = np.sort(rng.integers(0, n_j, n))
+    part = np.minimum(joint // 2, 2)
+    local = rng.normal(0.0, 0.05, (n, 3))
+    normal = rng.normal(size=(n, 3))
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    value, weight = rng.uniform(20, 230, n), rng.uniform(0.2, 1.0, n)
+    light = np.array([0.4, -0.9, -0.6])
+    normal_then = rng.normal(size=(n, 3))
+    normal_then /= np.linalg.norm(normal_then, axis=1, keepdims=True)
+    then = shading(normal_then, light)
+    angles = rng.uniform(kin.lower, kin.upper, (25, n_j))
+    got = appearance_ncc(stack, parent, kin.placements, kin.axes, angles, joint, part, local, normal, value, then,
+                         weight, cam.scale_px_per_m, cam.centre, 0.2, light)
+    frames = kin.frames(parent, angles)
+    for h in range(len(angles)):
+        f = frames[h, joint]
+        pts = np.einsum("nij,nj->ni", f[:, :3, :3], local) + f[:, :3, 3]
+        nrm = np.einsum("nij,nj->ni", f[:, :3, :3], normal)
+        xy = cam.project(pts) - 0.5
+        inside = (xy >= 0).all(axis=1) & (xy[:, 0] <= 159) & (xy[:, 1] <= 119)
+        seen = map_coordinates(stack[:, :, 0].astype(np.float64), [xy[:, 1], xy[:, 0]], order=1, mode="nearest")
+        x = value * shading(nrm, light) / then
+        w = weight * ((-nrm[:, 2] > 0.2) & inside)
+        want = 0.0
+        for k in range(3):
+            wk, xk, yk = w[part == k], x[part == k], seen[part == k]
+            if wk.sum() > 5:
+                c = np.cov(xk, yk, aweights=wk, bias=True)
+                want += c[0, 1] / np.sqrt(c[0, 0] * c[1, 1]) * wk.sum()
+        assert abs(got[h] - want / weight.sum()) < 1e-9
+    assert np.ptp(got) > 0.05  # the samples differ: the check is not of a constant
+
+
+def test_the_coverage_is_the_silhouettes_area_times_their_mean_evidence(body):
+    """With evidence 1 everywhere, each sample's coverage is the sum of its parts' projected ellipse areas,
+    pi sqrt(det) of the image block of s^2 R diag(a^2) R^T; with evidence 1 on the left half of the image and
+    0 on the right, each part counts its area times the share of its disc points that land on the left."""
+    rng = np.random.default_rng(8)
+    kin, parent = _chain(body, "right_hip")
+    cam = Camera(320, 240, 100.0)
+    k = 3
+    joint = np.array([0, 2, len(kin.joints) - 1])
+    centre = rng.normal(0.0, 0.05, (k, 3))
+    rotation = np.stack([np.linalg.qr(rng.normal(size=(3, 3)))[0] for _ in range(k)])
+    semi = rng.uniform(0.03, 0.12, (k, 3))
+    disc = np.array([[0.0, 0.0], [0.5, 0.0], [0.0, 0.5], [-0.5, -0.5]])
+    angles = rng.uniform(kin.lower, kin.upper, (10, len(kin.joints)))
+    frames = kin.frames(parent, angles)[:, joint]
+    rot_cam = frames[..., :3, :3] @ rotation
+    cov = np.einsum("hkia,ka,hkja->hkij", rot_cam[..., :2, :], semi**2, rot_cam[..., :2, :]) * cam.scale_px_per_m**2
+    areas = np.pi * np.sqrt(np.linalg.det(cov))  # (H, K) [px^2]
+    got = coverage_sums(np.ones((240, 320), np.float32), parent, kin.placements, kin.axes, angles, joint, centre,
+                        rotation, semi, cam.scale_px_per_m, cam.centre, disc)
+    assert np.allclose(got, areas.sum(axis=1), rtol=1e-9)
+    left = np.zeros((240, 320), np.float32)
+    left[:, :160] = 1.0
+    u = cam.project(np.einsum("hkij,kj->hki", frames[..., :3, :3], centre) + frames[..., :3, 3])[..., 0]
+    # the disc's point (dx, dy) lands at x = u + sqrt(cov_xx) dx, whatever the ellipse's tilt
+    share_left = (np.floor(u[..., None] + np.sqrt(cov[..., 0, 0])[..., None] * disc[:, 0]) < 160).mean(axis=-1)
+    halves = coverage_sums(left, parent, kin.placements, kin.axes, angles, joint, centre, rotation, semi,
+                           cam.scale_px_per_m, cam.centre, disc)
+    assert np.allclose(halves, (areas * share_left).sum(axis=1), rtol=1e-9)
+    assert 0 < share_left.mean() < 1
+
+
+def test_the_distinct_picks_are_the_best_not_within_reach_of_a_better_one():
+    """Against a plain Python loop over the samples, best first, on the compared joints only."""
+    rng = np.random.default_rng(9)
+    pool = rng.uniform(-1, 1, (300, 5))
+    order = np.argsort(-rng.random(300))
+    joints = np.array([True, False, True, True, False])
+    for apart, keep in ((0.3, 6), (0.9, 4), (2.5, 3)):
+        want: list[int] = []
+        for i in order:
+            if all(np.abs(pool[i, joints] - pool[j, joints]).max() > apart for j in want):
+                want.append(int(i))
+            if len(want) == keep:
+                break
+        got = distinct_best(pool, order, joints, apart, keep)
+        assert got.tolist() == want
+        assert len(want) == (1 if apart > 2 else keep)
