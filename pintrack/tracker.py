@@ -43,6 +43,9 @@ from pintrack.search import (
     seen_share,
 )
 
+# the parts the sweep looks for by default (TrackerOptions.sweep_parts): a body naming none is not swept
+_DEFAULT_SWEEP_PARTS = ("hand",)
+
 
 @dataclass(frozen=True)
 class TrackerOptions:
@@ -177,8 +180,9 @@ class TrackerOptions:
             it does harm (the default preset's book / sister / walk 0.388 / 0.299 / 0.442 -> 0.653 / 0.317 /
             0.845 shoulder widths: plain clothes give the model little to find a limb by), and :meth:`flow`
             keeps the recall, and so the search, off (BENCHMARKS.md).
-        search_every: a chain is searched at most once in this many frames (it is usually marked lost again
-            on the frames after it was found: its pixels there came from the background of the frame before).
+        search_every: a lost chain is searched at most once in this many frames (it is usually marked lost
+            again on the frames after it was found: its pixels there came from the background of the frame
+            before), and the sweep (``sweep_every``) searches none sooner than this after its last search.
         search_min_seen: a lost chain is searched for only if at least this share of its first-frame model
             faces the camera inside the frame at its solution (:func:`pintrack.search.seen_share`). A limb
             seen from the side the first frame did not see scores near 0 at its true angles, and the search
@@ -208,23 +212,26 @@ class TrackerOptions:
             and 2 did no better than 1 on seeds 0-7, nor did the mean evidence under the silhouette instead of
             its sum (BENCHMARKS.md).
         sweep_every: with ``search``, every this many frames each chain of ``sweep_parts`` is searched for
-            as a lost one is, though the background test has not marked it lost, one chain a frame in turn (0:
-            off, the default). The restart from the search's pick then judges it as it does any chain, by its
-            pixels' photometric cost. The background test marks a limb lost only where its pixels are seen to
-            move with the background; one that slips onto the torso, or over a background that barely moves,
-            is seldom marked, and so seldom searched: on the core issue's 131_01 rendering the left arm is
-            over 30 px off on 39 of the frames from 49 on, marked lost on 4 of them and searched on 2.
-            At 5 on the arms, on the held-out seeds 40-52 of Tai Chi and the CMU clips (52 90-frame
-            renderings) the geometric mean of the median errors / mean error / mean worst frame went 1.67 /
-            2.86 / 9.99 -> 1.67 / 2.60 / 8.84 px (31 renderings meeting the core issue's bars against 25; the
-            median lower on 32, higher on 20), and over 300 frames (seeds 0-3 of six families, 24) 3.76 /
-            5.01 / 14.78 -> 2.78 / 4.17 / 12.24 (the median lower on 17). Every 10 frames, on the arms or on
-            every limb, it gained nothing. On the core issue's bench the worst frame is within 10 px on three
-            renderings of four (two without), 131_01's still 12.55 px. It is not the default for its cost: a
-            search takes about 55 ms, and the bench ran at 10-19 frames per second against 16-27
-            (BENCHMARKS.md, "Sweeping the arms").
+            as a lost one is, though the background test has not marked it lost, one chain a frame in turn,
+            and none on a frame where a chain is marked lost (0: off). The restart from the search's pick then
+            judges it as it does any chain, by its pixels' photometric cost. The background test marks a limb
+            lost only where its pixels are seen to move with the background; one that slips onto the torso,
+            or over a background that barely moves, is seldom marked, and so seldom searched: on the core
+            issue's 131_01 rendering the left arm is over 30 px off on 39 of the frames from 49 on, marked
+            lost on 4 of them and searched on 2 without the sweep. At 5 (the default) on the arms, on the
+            held-out seeds 40-52 of Tai Chi and the CMU clips (52 90-frame renderings) the geometric mean of
+            the median errors / mean error / mean worst frame went 1.67 / 2.86 / 9.99 -> 1.55 / 2.50 / 8.79
+            px (32 renderings meeting the core issue's bars against 25; the median lower on 33, higher on
+            19), and over 300 frames (seeds 0-3 of six families, 24) 3.76 / 5.01 / 14.78 -> 2.96 / 4.51 /
+            15.12 (the median lower on 13, higher on 11); with the searches' draws seeded otherwise, 1.69 /
+            2.66 / 9.14 and 2.81 / 4.49 / 15.00. Every 10 frames, on the arms or on every limb, it gained
+            nothing. On the core issue's bench the worst frame is within 10 px on three renderings of four
+            (two with the sweep off), 131_01's 18.87 px (14.23 off), at 19-26 frames per second against
+            20-33 off (BENCHMARKS.md, "The sweep by default" and "Sweeping the arms").
         sweep_parts: the chains ``sweep_every`` sweeps: those carrying a part whose name holds one of these
-            (case-insensitive). ``("hand",)``: the arms, on the default body and on the Xsens one.
+            (case-insensitive). ``("hand",)``, the default: the arms, on the default body and on the Xsens
+            one; on a body that names no part so, nothing is swept. Other names that match no part are
+            refused.
         restart_coverage: at the restart after a search or recall, a lost chain takes its angles from the
             solution whose chain covers the most foreground (:func:`pintrack.search.coverage_scores`, as in the
             search) if it leads every other solution by more than this, whatever their photometric costs;
@@ -268,6 +275,13 @@ class TrackerOptions:
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
             the core issue's bench went from 17.0 / 9.7 / 14.3 / 12.6 to 27.3 / 13.7 / 19.2 / 15.1 frames
             per second (Tai Chi / 131_01 / 131_02 / 131_03) with the same errors (BENCHMARKS.md).
+        seed: the seed of the tracker's random draws: the pixel subsets of the solve (``max_points``) and
+            the search's samples, each search seeded by the frame and the chain too, so that how many came
+            before it changes nothing of it. The tracking differs from seed to seed as the searches find a
+            limb or miss it: on the held-out seeds 40-52 of Tai Chi and the CMU clips (52 90-frame
+            renderings), the searches' draws alone seeded two ways gave 1.55 / 2.50 / 8.79 and 1.69 / 2.66 /
+            9.14 px (geometric mean of the median errors / mean error / mean worst frame), a spread to weigh
+            any change against (BENCHMARKS.md, "The sweep by default").
         lost_confidence: a frame whose confidence (see :class:`FrameResult`) is below this is flagged lost
             (0.7: on 240-frame runs of the four benchmark sequences, 93 % of the frames so flagged were over
             10 px off and 97 % over 6 px; a lost hand or forearm alone weighs too little to be flagged).
@@ -307,12 +321,13 @@ class TrackerOptions:
     search_every: int = 5
     search_min_seen: float = 0.15
     search_coverage: float = 1.0
-    sweep_every: int = 0
-    sweep_parts: tuple[str, ...] = ("hand",)
+    sweep_every: int = 5
+    sweep_parts: tuple[str, ...] = _DEFAULT_SWEEP_PARTS
     restart_coverage: float = 0.1
     foreground_weight: float = 20.0
     keyframe_like_template: bool = False
     blas_threads: int = 1
+    seed: int = 0
 
     @classmethod
     def flow(cls) -> TrackerOptions:
@@ -345,9 +360,11 @@ class TrackerOptions:
         The silhouette term (``foreground_weight``) is off here: with it at 20 the clips went 0.306 / 0.238 /
         0.135 -> 0.282 / 0.229 / 0.160, and 59.0 / 80.2 / 96.6 % -> 59.0 / 83.7 / 92.6 % of the points within
         0.3 shoulder widths, level on the mean of the three (BENCHMARKS.md, "The silhouette term").
+        The sweep of the arms (``sweep_every``) is off here, as the recall is: both search limbs by their
+        likeness to the first frame, which is what folding clothes and turning hands spoil.
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
-                   recall=False, foreground_weight=0.0)
+                   recall=False, foreground_weight=0.0, sweep_every=0)
 
     @classmethod
     def fast(cls) -> TrackerOptions:
@@ -410,7 +427,7 @@ _OPTION_BOUNDS: dict[str, tuple[float, float]] = {
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
     "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0), "sweep_every": (0, np.inf),
     "search_coverage": (0.0, np.inf), "restart_coverage": (0.0, 2.0), "blas_threads": (0, np.inf),
-    "foreground_weight": (0.0, np.inf),
+    "foreground_weight": (0.0, np.inf), "seed": (0, np.inf),
 }
 # a restart whose chain the coverage chose keeps it unless the rest of the body then costs this much more: the
 # rest is the base's, re-solved, and differs from it by chance (0.84-1.003 times on the core issue's 131_01
@@ -665,16 +682,17 @@ class Tracker:
         self._flow: NDArray[np.float32] | None = None  # this frame's DIS flow, once computed
         # the first-frame model's last samples: template, frame brightness, weights, relit brightness
         self._key_sample: _KeySample | None = None
-        self._rng = np.random.default_rng(0)
+        self._rng = np.random.default_rng(self.options.seed)
         self._memory: list[NDArray[np.float64] | None] = [None] * len(body.chains)  # see _recall
         self._kinematics: list[ChainKinematics] | None = None  # see _searched, made on first use
         self._shapes: list[ChainShapes] | None = None  # the chains' ellipsoids, for the search's coverage, likewise
         self._part_models: dict[int, PartModel] = {}  # chain -> its first-frame model at full resolution
         self._search_frame = [-(10**9)] * len(body.chains)  # the frame each chain was last searched in
+        self._lost_search_frame = [-(10**9)] * len(body.chains)  # ... and last searched in as lost
         marks = (self.options.sweep_parts,) if isinstance(self.options.sweep_parts, str) else self.options.sweep_parts
         self._sweep_chains = [c for c, chain in enumerate(body.chains)
                               if any(m.lower() in body.parts[k].name.lower() for k in chain.parts for m in marks)]
-        if self.options.sweep_every and not self._sweep_chains:
+        if self.options.sweep_every and not self._sweep_chains and tuple(marks) != _DEFAULT_SWEEP_PARTS:
             raise NameNotFoundError("sweep part", ", ".join(marks), [body.parts[k].name for c in body.chains
                                                                      for k in c.parts])
         self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
@@ -767,11 +785,14 @@ class Tracker:
                 confidence, parts = self._confidence()
         recalled, lost_chains = self._recall(pose, parts) if opts.recall else (None, [])
         starts = [] if recalled is None else [recalled]
-        due = [c for c in lost_chains if self._index - self._search_frame[c] >= opts.search_every]
+        # a sweep's search of a chain that was not lost does not put off the search of it once lost
+        due = [c for c in lost_chains if self._index - self._lost_search_frame[c] >= opts.search_every]
         due += self._swept(lost_chains)
         if opts.search and due and self._keys is not None:
             for c in due:
                 self._search_frame[c] = self._index
+                if c in lost_chains:
+                    self._lost_search_frame[c] = self._index
             starts.append(self._searched(pyr[0], pose, due))
         if starts:
             judged, covered = tpls, []
@@ -960,17 +981,19 @@ class Tracker:
         return (Pose(q, pose.scale_px_per_m) if recalled else None), lost_chains
 
     def _swept(self, lost_chains: list[int]) -> list[int]:
-        """The chains of ``TrackerOptions.sweep_every``'s sweep due this frame that are not among ``lost_chains``.
+        """The chains of ``TrackerOptions.sweep_every``'s sweep due this frame.
 
         Each of the sweep's n chains comes round every ``sweep_every`` frames, the i-th ``i * sweep_every / n``
         frames after the first, so that a frame seldom searches two; none sooner than ``search_every`` after
-        its last search.
+        its last search, and none on a frame where ``lost_chains`` is not empty: that frame's search and
+        restart are the lost chains'. Sweeping the others there too was worse over 300 frames (BENCHMARKS.md,
+        "The sweep by default").
         """
         every, chains = self.options.sweep_every, self._sweep_chains
-        if not (every and self.options.search):
+        if not (every and self.options.search) or lost_chains:
             return []
-        return [c for i, c in enumerate(chains) if c not in lost_chains
-                and (self._index + i * every // len(chains)) % every == 0
+        return [c for i, c in enumerate(chains)
+                if (self._index + i * every // len(chains)) % every == 0
                 and self._index - self._search_frame[c] >= self.options.search_every]
 
     def _searched(self, img: Level, pose: Pose, chains: list[int]) -> Pose:
@@ -1006,8 +1029,13 @@ class Tracker:
             if foreground is not None:
                 coverage = Coverage(shapes[c], self._unclaimed(foreground, q, chain.parts, cam),
                                     self.options.search_coverage)
+            # seeded by frame and chain, not drawn from the tracker's generator: how many searches came
+            # before (the sweep's) then changes neither this one's draws nor the solves' pixel subsets
+            # (seed 0 draws as the searches did before the seed was an option)
+            seed = self.options.seed
+            rng = np.random.default_rng([self._index, c, seed] if seed else [self._index, c])
             q[idx], _ = search_angles(kin, model, parent, centres, img, cam, self.options.min_facing,
-                                      self._light, self._rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP,
+                                      self._light, rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP,
                                       coverage=coverage)
         return Pose(q, pose.scale_px_per_m)
 

@@ -237,7 +237,7 @@ def test_a_step_runs_the_blas_on_the_threads_asked_for_and_restores_them(body, m
                                                ("damping", -1e-3), ("reparam_from_deg", 95.0), ("levels", -1),
                                                ("iterations", 0), ("fine_iterations", -1), ("search_every", 0),
                                                ("search_min_seen", 1.5), ("blas_threads", -1),
-                                               ("sweep_every", -1)])
+                                               ("sweep_every", -1), ("seed", -1)])
 def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
     with pytest.raises(InitError, match=f"tracker option {option}={value!r} must be within"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(**{option: value}))
@@ -433,7 +433,9 @@ def test_a_limb_that_jumped_beyond_the_solves_reach_is_searched_for_and_found(bo
     """From frame 6 the left arm is 50 degrees further out and its elbow bent 35 more (a swing faster than
     any frame rate follows: the hand jumps some 25 px). The solve cannot reach it and the recalled angles
     are the old ones; once the arm's pixels are seen to move with the background (frame 7) it is searched
-    for by its appearance and found, where without the search it stays lost."""
+    for by its appearance and found, where without the search it stays lost. The search samples at
+    random (``seed``) and, as ``tests/test_search.py`` has it, finds this arm on about half its draws or
+    more: so at least two of four seeds find it at frame 7."""
     m = taichi_motion(body, 14)
     arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
     idx = list(arm.q_index)
@@ -441,11 +443,13 @@ def test_a_limb_that_jumped_beyond_the_solves_reach_is_searched_for_and_found(bo
     q[6:, idx[1]] += np.radians(50.0)
     q[6:, idx[3]] += np.radians(35.0)
     jump = Motion(q=np.array([body.clip(x) for x in q]), scale=m.scale, fps=30, name="jump")
-    _, found = _track(body, jump, RenderOptions())
+    found = [_track(body, jump, RenderOptions(), TrackerOptions(seed=seed))[1] for seed in range(4)]
     _, lost = _track(body, jump, RenderOptions(), TrackerOptions(search=False))
     assert TrackerOptions().search
-    assert found.px[:6].max() < 1.0 and found.px[8:].max() < 1.5
-    assert lost.px[8:].min() > 2.5 * found.px[8:].max()
+    assert all(f.px[:6].max() < 1.0 for f in found)
+    hits = [f for f in found if f.px[8:].max() < 1.5]
+    assert len(hits) >= 2
+    assert lost.px[8:].min() > 2.5 * max(f.px[8:].max() for f in hits)
 
 
 @pytest.mark.parametrize("every", [0, 2])
@@ -476,13 +480,29 @@ def test_a_limb_lost_where_the_background_test_cannot_see_it_is_found_by_the_swe
     else:
         assert err.px[9:].min() > 3.0
         assert tracker._search_frame[body.chains.index(arm)] < 0  # never marked lost, so never searched
-    assert TrackerOptions().sweep_every == 0
 
 
 def test_a_sweep_of_parts_the_body_lacks_is_refused_with_the_limbs_parts(body):
     with pytest.raises(NameNotFoundError, match=r"sweep part 'wing' not in \[left_thigh, left_calf, left_upper_arm"):
         Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(sweep_every=5, sweep_parts=("wing",)))
-    Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(sweep_parts=("wing",)))  # no sweep, nothing to find
+    Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(sweep_every=0, sweep_parts=("wing",)))  # no sweep
+
+
+def test_a_body_that_names_no_hands_is_not_swept_by_default(body, tmp_path):
+    """The default sweep looks for the arms by their hands' names; a body of the user's that calls them
+    otherwise tracks unswept rather than failing, and the sweep can be pointed at its names."""
+    import shutil
+
+    from pintrack.body import default_body_path
+
+    shutil.copytree(default_body_path().parent / "meshes", tmp_path / "meshes")
+    urdf = tmp_path / "paws.urdf"
+    urdf.write_text(default_body_path().read_text().replace("_hand", "_paw"))
+    paws = Body.from_urdf(urdf)
+    assert Tracker(paws, Pose(paws.neutral(), 100.0))._sweep_chains == []
+    arms = [i for i, c in enumerate(paws.chains) if c.name.split("_")[1] == "shoulder"]
+    assert Tracker(paws, Pose(paws.neutral(), 100.0), TrackerOptions(sweep_parts=("paw",)))._sweep_chains == arms
+    assert Tracker(body, Pose(body.neutral(), 100.0))._sweep_chains == arms
 
 
 def test_the_sweep_searches_each_of_its_chains_in_turn(body, monkeypatch):
