@@ -778,6 +778,8 @@ def _coverage(evidence: Any, parent: Any, placements: Any, axes: Any, angles: An
                 c10 += ax[1, j] * ax[0, j] * a2[k, j]
                 c11 += ax[1, j] * ax[1, j] * a2[k, j]
             c00, c10, c11 = c00 * scale * scale, c10 * scale * scale, c11 * scale * scale
+            # the silhouette is {c + L u : |u| <= 1} with L L^T the image block of the covariance (Cholesky,
+            # closed form for 2x2), so the disc's points land spread evenly over it
             l00 = np.sqrt(max(c00, 1e-12))
             l10 = c10 / l00
             l11 = np.sqrt(max(c11 - l10 * l10, 0.0))
