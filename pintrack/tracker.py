@@ -270,6 +270,20 @@ class TrackerOptions:
             parts against drift, counts fewer pixels as they turn. On the bench's renderings it was worse on
             three of four, and on the real clips with ``flow()`` 0.306 / 0.238 / 0.135 -> 0.275 / 0.283 /
             0.164 shoulder widths (BENCHMARKS.md, "The first-frame model seen as a fresh template").
+        visibility_ahead: both templates' pixels count only where the z-buffer shows them at the pose this
+            frame is predicted at (the last frame's velocity kept), as well as at the last frame's pose
+            (:meth:`Tracker._seen_ahead`). A forearm that swings across the torso covers torso pixels that
+            the test at the last pose still counts, and those pull the solution off the truth. On frames
+            50-89 of the core issue's 131_01 rendering (seeds 40 and 41; fast arm swings), with both
+            templates at the true pose of the frame before and the solve started at the truth, the solution
+            moved off it by 0.82 / 0.84 px on average, at most 5.8 / 9.0 px; with the option 0.53 / 0.54,
+            at most 1.5 / 2.4. On the seed sets it is level, not the default: held out (seeds 40-52 of Tai
+            Chi and the CMU clips, 52) 1.56 / 2.24 / 9.13 -> 1.49 / 2.21 / 8.43 px (geometric mean of the
+            median errors / mean error / mean worst frame; the median lower on 35, higher on 17), on seeds
+            60-72 (52) 1.67 / 2.36 / 9.81 -> 1.62 / 2.36 / 9.37 (lower on 23, higher on 29), over 300 frames
+            (24) 2.74 / 3.44 / 13.99 -> 2.94 / 3.82 / 14.25 (lower on 13, higher on 11). 131_01's mean
+            worst frame went 16.2 -> 12.8 and 17.8 -> 13.4 px over 90 frames (BENCHMARKS.md, "A limb's
+            reach").
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
@@ -326,6 +340,7 @@ class TrackerOptions:
     restart_coverage: float = 0.1
     foreground_weight: float = 20.0
     keyframe_like_template: bool = False
+    visibility_ahead: bool = False
     blas_threads: int = 1
     seed: int = 0
 
@@ -752,6 +767,9 @@ class Tracker:
         self._key_sample = None
         tpls: list[_Template] = []  # coarsest first while built (the order the pixel subsets are drawn in)
         watch_background = opts.recall and opts.recall_trigger == "background"
+        ahead = None  # with visibility_ahead, the pose this frame is predicted at z-tests the templates too
+        if opts.visibility_ahead and self._prev_pose is not None:
+            ahead = self._extrapolated(self._prev_pose, self.pose)
         for lv in reversed(range(levels)):
             ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
             level_tpls = [self._template(self._prev[lv], lv, self.pose, ras)]
@@ -759,6 +777,8 @@ class Tracker:
                 self._bg_share = self._background_share(level_tpls[0])
             if self._keys is not None:
                 level_tpls.append(self._visible(self._keys[lv], lv, self.pose, ras))
+            if ahead is not None:
+                level_tpls = self._seen_ahead(level_tpls, lv, ahead)
             tpls.append(_merged(level_tpls, len(self.body.parts)))
         tpls.reverse()
         # ras is the last frame's raster at full resolution: the background's motion is sought outside it
@@ -1238,6 +1258,19 @@ class Tracker:
         weight = np.zeros(len(pts))
         weight[seen] = np.minimum(key.weight[seen], np.clip(-ras.normal_z[ri, ci], 0, 1))
         return replace(key, weight=weight)
+
+    def _seen_ahead(self, tpls: list[_Template], level: int, ahead: Pose) -> list[_Template]:
+        """``tpls`` without the pixels that the raster at ``ahead`` does not show (``visibility_ahead``).
+
+        Both templates were z-tested against the last frame's pose. A limb that has moved on since covers
+        pixels of the parts behind it (and is itself covered): counted, they pull the solution off the
+        truth. The pose the frame is predicted at tests them again, and only the pixels both show count.
+        Leaves ``self._data`` at the last frame's pose, as the templates were made.
+        """
+        ras = self._raster(level, ahead)
+        out = [replace(t, weight=t.weight * (self._visible(t, level, ahead, ras).weight > 0)) for t in tpls]
+        self.body.part_poses(self.pose.q, self._data)
+        return out
 
     def _align(
         self, img: Level, level: int, pose: Pose, tpl: _Template, iterations: int

@@ -677,3 +677,76 @@ def test_the_silhouette_term_keeps_the_background_mosaic_without_the_recall(body
     centre = np.round(tracker._camera(0, tracker.pose).project(tracker.pose.q[:3])).astype(int)
     assert distance[centre[1], centre[0]] == 0.0  # the torso's centre
     assert distance.max() > 10.0
+
+
+def _arm_across(body: Body, q: np.ndarray) -> np.ndarray:
+    """``q`` with the right arm swung forward and across the torso (shoulder flexed, elbow bent)."""
+    q = q.copy()
+    swing = (("right_shoulder_flexion", 60.0), ("right_shoulder_abduction", -30.0), ("right_elbow_flexion", 90.0))
+    for name, deg in swing:
+        k = body.joint_index(name)
+        q[7 + k] = np.clip(np.radians(deg), body.lower[k], body.upper[k])
+    return q
+
+
+def test_the_templates_count_only_the_pixels_the_predicted_pose_shows_too(body):
+    """With ``visibility_ahead``, a template pixel counts only where the z-buffer shows its part at its depth at
+    the predicted pose as well: an arm swung across the torso there hides torso pixels, which are dropped,
+    and every pixel kept passes the test. The joint placements are left at the last pose."""
+    m = taichi_motion(body, 2)
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(visibility_ahead=True))
+    tracker.step(next(iter(frames(body, m, RenderOptions(noise_sigma=0, jpeg_quality=0)))))
+    assert tracker._keys is not None
+    model = tracker._keys[0]
+    ahead = Pose(_arm_across(body, m.q[0]), float(m.scale[0]))
+    seen_now = tracker._visible(model, 0, tracker.pose, tracker._raster(0, tracker.pose))
+    before = body.part_frames(tracker._data).copy()
+    (kept,) = tracker._seen_ahead([seen_now], 0, ahead)
+    assert np.array_equal(body.part_frames(tracker._data), before)
+    counted, had = kept.weight > 0, seen_now.weight > 0
+    assert np.all(had[counted])
+    ras = tracker._raster(0, ahead)
+    pts = _world_points(_joint_frames(body, tracker._data), model)
+    uv = tracker._camera(0, ahead).project(pts)
+    cols, rows = np.floor(uv[:, 0]).astype(int), np.floor(uv[:, 1]).astype(int)
+    inside = (cols >= 0) & (rows >= 0) & (cols < ras.part_id.shape[1]) & (rows < ras.part_id.shape[0])
+    cols, rows = np.where(inside, cols, 0), np.where(inside, rows, 0)
+    shown = inside & (ras.part_id[rows, cols] == model.part) & (np.abs(ras.points[rows, cols, 2] - pts[:, 2]) < 0.03)
+    assert np.array_equal(counted, had & shown)
+    torso = body.part_index("torso")
+    dropped_torso = np.sum(had & ~counted & (model.part == torso))
+    assert dropped_torso > 0.1 * np.sum(had & (model.part == torso))
+
+
+def test_the_solve_stays_nearer_the_truth_when_the_templates_are_tested_at_the_predicted_pose(body):
+    """On the fast arm swings of the core issue's 131_01 rendering (frames 50-89), with both templates taken
+    at the true pose of the frame before and the solve started at the truth, the solution moves off the
+    truth less with ``visibility_ahead`` (measured: 0.69-0.71 px on average against 0.50-0.52 at seeds 40-42,
+    the most 2.1-4.8 px against 1.1-1.4): what a limb swinging ahead hides no longer pulls the parts behind it."""
+    from conftest import shared_or_skip
+
+    from pintrack.bench import CONDITIONS, sequences
+
+    mocap = shared_or_skip("mocap/131_01.bvh").parent
+    motion = next(m for m in sequences(body, 90, mocap, CONDITIONS[0]) if m.name == "131_01")
+    video = list(frames(body, motion, replace(CONDITIONS[0].render(320, 240), seed=41)))[50:]
+    truth = [Pose(q, float(s)) for q, s in zip(motion.q[50:], motion.scale[50:], strict=True)]
+
+    def off(options: TrackerOptions) -> np.ndarray:
+        tracker = Tracker(body, truth[0], options)
+        tracker.step(video[0])
+        solve = tracker._solve
+        out = []
+        for k in range(1, len(video)):
+            tracker.pose, tracker._prev_pose = truth[k - 1], truth[k - 2] if k > 1 else None
+            starts = iter([truth[k]])  # the frame's first solve starts at the truth, later ones where asked
+            tracker._solve = lambda pyr, tpls, pose, starts=starts: solve(pyr, tpls, next(starts, pose))
+            r = tracker.step(video[k])
+            q = np.array([truth[k].q, r.q])
+            s = np.array([truth[k].scale_px_per_m, r.scale_px_per_m])
+            out.append(frame_errors(body, q[:1], s[:1], q[1:], s[1:], (320, 240)).px[0])
+        return np.array(out)
+
+    without, with_ahead = off(TrackerOptions()), off(TrackerOptions(visibility_ahead=True))
+    assert with_ahead.mean() < 0.85 * without.mean()
+    assert with_ahead.max() < without.max()
