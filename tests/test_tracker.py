@@ -357,6 +357,19 @@ def test_the_fitted_light_relights_the_first_frame_model_after_a_turn(body):
     assert rms[True] < 0.65 * rms[False]
 
 
+def _shown(tracker: Tracker, tpl: _Template, pose: Pose, ras) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Which of ``tpl``'s pixels the raster ``ras`` at ``pose`` shows (own part, depth within 3 cm), written out
+    independently of ``Tracker._visible``; and their (clamped) rows and columns. Leaves the kinematics at ``pose``."""
+    tracker.body.part_poses(pose.q, tracker._data)
+    pts = _world_points(_joint_frames(tracker.body, tracker._data), tpl)
+    uv = tracker._camera(0, pose).project(pts)
+    cols, rows = np.floor(uv[:, 0]).astype(int), np.floor(uv[:, 1]).astype(int)
+    inside = (cols >= 0) & (rows >= 0) & (cols < ras.part_id.shape[1]) & (rows < ras.part_id.shape[0])
+    cols, rows = np.where(inside, cols, 0), np.where(inside, rows, 0)
+    shown = inside & (ras.part_id[rows, cols] == tpl.part) & (np.abs(ras.points[rows, cols, 2] - pts[:, 2]) < 0.03)
+    return shown, rows, cols
+
+
 def test_the_first_frame_model_counts_only_the_pixels_a_fresh_template_would_take(body):
     """40 degrees into a turn, at the true pose, the model's counted pixels face the camera and lie inside
     their parts' silhouettes, weighing no more than they face now; the pixels left out (at the parts' edges,
@@ -371,13 +384,7 @@ def test_the_first_frame_model_counts_only_the_pixels_a_fresh_template_would_tak
     pose = Pose(m.q[20], float(m.scale[20]))
     ras = tracker._raster(0, pose)
     seen = tracker._visible(model, 0, pose, ras)
-    body.part_poses(pose.q, tracker._data)
-    pts = _world_points(_joint_frames(body, tracker._data), model)
-    uv = tracker._camera(0, pose).project(pts)
-    cols, rows = np.floor(uv[:, 0]).astype(int), np.floor(uv[:, 1]).astype(int)
-    inside = (cols >= 0) & (rows >= 0) & (cols < ras.part_id.shape[1]) & (rows < ras.part_id.shape[0])
-    cols, rows = np.where(inside, cols, 0), np.where(inside, rows, 0)
-    unhidden = inside & (ras.part_id[rows, cols] == model.part) & (np.abs(ras.points[rows, cols, 2] - pts[:, 2]) < 0.03)
+    unhidden, rows, cols = _shown(tracker, model, pose, ras)
     counted = seen.weight > 0
     facing_now = -ras.normal_z[rows, cols]
     assert np.all(unhidden[counted])
@@ -705,13 +712,7 @@ def test_the_templates_count_only_the_pixels_the_predicted_pose_shows_too(body):
     assert np.array_equal(body.part_frames(tracker._data), before)
     counted, had = kept.weight > 0, seen_now.weight > 0
     assert np.all(had[counted])
-    ras = tracker._raster(0, ahead)
-    pts = _world_points(_joint_frames(body, tracker._data), model)
-    uv = tracker._camera(0, ahead).project(pts)
-    cols, rows = np.floor(uv[:, 0]).astype(int), np.floor(uv[:, 1]).astype(int)
-    inside = (cols >= 0) & (rows >= 0) & (cols < ras.part_id.shape[1]) & (rows < ras.part_id.shape[0])
-    cols, rows = np.where(inside, cols, 0), np.where(inside, rows, 0)
-    shown = inside & (ras.part_id[rows, cols] == model.part) & (np.abs(ras.points[rows, cols, 2] - pts[:, 2]) < 0.03)
+    shown, _, _ = _shown(tracker, model, ahead, tracker._raster(0, ahead))
     assert np.array_equal(counted, had & shown)
     torso = body.part_index("torso")
     dropped_torso = np.sum(had & ~counted & (model.part == torso))
