@@ -282,9 +282,8 @@ class TrackerOptions:
             median errors / mean error / mean worst frame; the median lower on 35, higher on 17), on seeds
             60-72 (52) 1.67 / 2.36 / 9.81 -> 1.62 / 2.36 / 9.37 (lower on 23, higher on 29), over 300 frames
             (24) 2.74 / 3.44 / 13.99 -> 2.94 / 3.82 / 14.25 (lower on 13, higher on 11; the default with
-            other draws, ``seed=7``: 2.89 / 3.80 / 14.21). 131_01's mean
-            worst frame went 16.2 -> 12.8 and 17.8 -> 13.4 px over 90 frames (BENCHMARKS.md, "A limb's
-            reach").
+            other draws, ``seed=7``: 2.89 / 3.80 / 14.21). 131_01's mean worst frame went 16.2 -> 12.8 and
+            17.8 -> 13.4 px over 90 frames (BENCHMARKS.md, "A limb's reach").
         blas_threads: numpy's BLAS runs on at most this many threads while a frame is tracked, and as before
             after it (0: as the caller has it). The tracker's matrices are small (a few thousand rows by at
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
