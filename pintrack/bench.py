@@ -128,6 +128,12 @@ class BenchRow:
 
 
 JITTER_RAD = 1e-9  # [rad] the spread of a jittered start (see jittered)
+PLOT_FLOOR_PX = 0.1  # [px] the bottom of the error plots' log axis (see error_figure)
+
+
+def lost_px(width: int) -> float:
+    """The 2D error [px] over which a frame counts as lost: 10 px at 320 pixels wide, in proportion to ``width``."""
+    return 10.0 * width / 320
 
 
 def jittered(pose: Pose, k: int) -> Pose:
@@ -249,12 +255,11 @@ def _score(body: Body, motion: Motion, render: RenderOptions, method: str, condi
     s = np.array([r.scale_px_per_m for r in result])
     err = frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
     slope = float(np.polyfit(np.arange(len(err.px)), err.px, 1)[0])
-    lost_px = 10.0 * render.width / 320
     return BenchRow(
         sequence=motion.name, method=method, frames=len(motion), median_px=float(np.median(err.px)),
         worst_px=float(err.px.max()), median_mm=float(np.median(err.mm)), median_deg=float(np.median(err.deg)),
         drift_px_per_frame=slope, fps=len(motion) / float(np.median(times)), condition=condition,
-        size=f"{render.width}x{render.height}", lost_share=float(np.mean(err.px > lost_px)),
+        size=f"{render.width}x{render.height}", lost_share=float(np.mean(err.px > lost_px(render.width))),
         flagged_share=float(np.mean([getattr(r, "lost", False) for r in result])), error_px=err.px, seed=render.seed,
     )
 
@@ -310,24 +315,40 @@ def plot_errors(rows: list[BenchRow], out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for seq in dict.fromkeys(r.sequence for r in rows):
-        mine = [r for r in rows if r.sequence == seq]
-        panels = list(dict.fromkeys((r.condition, r.size) for r in mine))
-        fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), squeeze=False, sharex=True)
-        for ax, (cond, size) in zip(axes[:, 0], panels, strict=True):
-            for r in mine:
-                if (r.condition, r.size) == (cond, size):
-                    ax.plot(r.error_px, label=r.method, lw=1)
-            ax.set_title(f"{seq}: {cond}, {size}", fontsize=9)
-            ax.set_ylabel("2D error [px]")
-            ax.set_yscale("log")
-        axes[0, 0].legend(fontsize=7, ncol=3)
-        axes[-1, 0].set_xlabel("frame")
-        fig.tight_layout()
+        fig = error_figure([r for r in rows if r.sequence == seq])
         path = out_dir / f"{seq}.png"
         fig.savefig(path, dpi=80)
         plt.close(fig)
         written.append(path)
     return written
+
+
+def error_figure(rows: list[BenchRow]) -> Any:
+    """The matplotlib figure :func:`plot_errors` writes for one sequence's ``rows``.
+
+    The error axis is logarithmic from :data:`PLOT_FLOOR_PX` up: frame 0 is the given pose, its error zero
+    to rounding (1e-14 px), and a log axis reaching down to it squeezed every method's line into the top
+    sixth of its panel. Each panel marks the lost threshold (:func:`lost_px`) dashed.
+    """
+    import matplotlib.pyplot as plt
+
+    panels = list(dict.fromkeys((r.condition, r.size) for r in rows))
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), squeeze=False, sharex=True)
+    for ax, (cond, size) in zip(axes[:, 0], panels, strict=True):
+        mine = [r for r in rows if (r.condition, r.size) == (cond, size)]
+        for r in mine:
+            ax.plot(r.error_px, label=r.method, lw=1)
+        limit = lost_px(int(size.split("x")[0]))
+        ax.axhline(limit, color="grey", ls="--", lw=0.8, label=f"lost (> {limit:g} px)")
+        ax.set_title(f"{rows[0].sequence}: {cond}, {size}", fontsize=9)
+        ax.set_ylabel("2D error [px]")
+        ax.set_yscale("log")
+        top = max([float(np.max(r.error_px)) for r in mine if len(r.error_px)] + [limit])
+        ax.set_ylim(PLOT_FLOOR_PX, 1.5 * top)
+    axes[0, 0].legend(fontsize=7, ncol=3)
+    axes[-1, 0].set_xlabel("frame")
+    fig.tight_layout()
+    return fig
 
 
 def memory_profile(n_frames: int, workdir: Path, sample_s: float = 0.5) -> dict[str, float]:

@@ -1,3 +1,5 @@
+import numpy as np
+
 from pintrack.bench import METHODS, run_one, table
 from pintrack.synth.motion import taichi_motion
 from pintrack.synth.render import RenderOptions
@@ -91,3 +93,36 @@ def test_a_jittered_start_moves_no_pixel_and_is_summarised_as_a_run(body, tmp_pa
     assert "| taichi | all | 160x120 | pintrack | 3 |" in text  # the summary pools the three runs
     assert main(["bench", "--jitter", "-1"]) == 2
     assert "jitter -1 must be a count of runs" in capsys.readouterr().err
+
+
+def _row(method, size, error_px):
+    from pintrack.bench import BenchRow
+
+    err = np.asarray(error_px, dtype=float)
+    return BenchRow(sequence="taichi", method=method, frames=len(err), median_px=float(np.median(err)),
+                    worst_px=float(err.max()), median_mm=0.0, median_deg=0.0, drift_px_per_frame=0.0, fps=1.0,
+                    size=size, error_px=err)
+
+
+def test_the_error_plot_shows_the_range_that_matters_and_marks_the_lost_threshold():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pintrack.bench import PLOT_FLOOR_PX, error_figure, lost_px
+
+    # frame 0 is the given pose (error 1e-14 px): the axis must not reach down to it
+    rows = [_row("pintrack", "320x240", [1e-14, 0.5, 2.0, 31.0]), _row("static", "320x240", [1e-14, 4.0, 8.0, 9.0]),
+            _row("pintrack", "640x480", [1e-14, 0.3, 0.4, 0.6])]
+    fig = error_figure(rows)
+    try:
+        (small, large) = fig.axes
+        for ax, width, worst in ((small, 320, 31.0), (large, 640, 0.6)):
+            bottom, top = ax.get_ylim()
+            assert bottom == PLOT_FLOOR_PX and top >= max(worst, lost_px(width))
+            flat = [line.get_ydata() for line in ax.get_lines() if len(set(line.get_ydata())) == 1]
+            assert [float(y[0]) for y in flat] == [lost_px(width)]
+        assert lost_px(640) == 2 * lost_px(320) == 20.0
+    finally:
+        plt.close(fig)
