@@ -16,8 +16,9 @@ from pintrack.errors import (
     VideoError,
 )
 from pintrack.io import VideoReader, read_init, read_result, write_init, write_result
+from pintrack.options import TrackerOptions
 from pintrack.pose import Pose
-from pintrack.tracker import FrameResult, Tracker, TrackerOptions
+from pintrack.tracker import FrameResult, Tracker
 
 __all__ = [
     "Body",

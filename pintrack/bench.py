@@ -18,11 +18,12 @@ from pintrack.kernels import warm_up
 from pintrack.keypoint_fit import KeypointFit
 from pintrack.keypoints import KeypointMap, KeypointTrack
 from pintrack.metrics import frame_errors
+from pintrack.options import PRESETS, TrackerOptions
 from pintrack.pose import Pose
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
-from pintrack.tracker import PRESETS, Tracker, TrackerOptions
+from pintrack.tracker import Tracker
 
 METHODS = ("pintrack", "pintrack-fast", "pintrack-flow", "paper-single-solve", "twist-torso", "two-stage-dis",
            "static")

@@ -19,8 +19,9 @@ from pintrack.body import Body
 from pintrack.errors import NameNotFoundError, PintrackError
 from pintrack.io import VideoReader, check_writable, read_init, read_result, write_result
 from pintrack.kernels import warm_up
+from pintrack.options import PRESETS, TrackerOptions
 from pintrack.pose import Pose
-from pintrack.tracker import PRESETS, FrameResult, Tracker, TrackerOptions
+from pintrack.tracker import FrameResult, Tracker
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130

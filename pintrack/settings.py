@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from pintrack.errors import NameNotFoundError, OptionError
-from pintrack.tracker import TrackerOptions
+from pintrack.options import TrackerOptions
 
 _TRUE = ("1", "true", "yes", "on")
 _FALSE = ("0", "false", "no", "off")

@@ -5,8 +5,8 @@ from pintrack.camera import Camera
 from pintrack.image import pyramid
 from pintrack.kernels import appearance_ncc, coverage_sums, distinct_best, photometric_residuals, robust_sums
 from pintrack.lighting import relit, shading
+from pintrack.options import TrackerOptions
 from pintrack.search import ChainKinematics
-from pintrack.tracker import TrackerOptions
 
 
 def _grid_points(cam: Camera, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:

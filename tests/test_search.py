@@ -3,13 +3,14 @@ import pinocchio as pin
 
 from pintrack.body import Body
 from pintrack.image import pyramid
+from pintrack.options import TrackerOptions
 from pintrack.pose import Pose, matrix_to_quat_xyzw, quat_xyzw_to_matrix
 from pintrack.reparam import rotation_vector_matrix
 from pintrack.search import ChainKinematics, appearance_scores, search_angles, seen_share
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
-from pintrack.tracker import Tracker, TrackerOptions
+from pintrack.tracker import Tracker
 from tests.conftest import random_pose
 
 

@@ -3,8 +3,8 @@ import dataclasses
 import pytest
 
 from pintrack.errors import NameNotFoundError, OptionError
+from pintrack.options import TrackerOptions
 from pintrack.settings import parse_settings
-from pintrack.tracker import TrackerOptions
 
 
 def test_values_are_read_as_each_options_type_and_a_later_one_wins():

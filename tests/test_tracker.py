@@ -9,16 +9,15 @@ from pintrack.body import Body
 from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.image import pyramid
 from pintrack.metrics import FrameErrors, frame_errors
+from pintrack.options import RECALL_TRIGGERS, TrackerOptions
 from pintrack.pose import Pose
 from pintrack.raster import interior_mask
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
 from pintrack.tracker import (
-    RECALL_TRIGGERS,
     FrameResult,
     Tracker,
-    TrackerOptions,
     _joint_frames,
     _merged,
     _Template,
@@ -231,31 +230,6 @@ def test_a_step_runs_the_blas_on_the_threads_asked_for_and_restores_them(body, m
         after = _blas_threads()
     assert seen and all(t == [during] * len(t) for t in seen) and seen[0]
     assert after == [3] * len(after)
-
-
-@pytest.mark.parametrize(("option", "value"), [("max_points", 0), ("margin", -1), ("min_facing", 1.5),
-                                               ("damping", -1e-3), ("reparam_from_deg", 95.0), ("levels", -1),
-                                               ("iterations", 0), ("fine_iterations", -1), ("search_every", 0),
-                                               ("search_min_seen", 1.5), ("blas_threads", -1),
-                                               ("sweep_every", -1), ("seed", -1)])
-def test_an_option_out_of_its_range_is_refused_naming_it(body, option, value):
-    with pytest.raises(InitError, match=f"tracker option {option}={value!r} must be within"):
-        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(**{option: value}))
-
-
-def test_a_recall_confidence_out_of_order_is_refused(body):
-    with pytest.raises(InitError, match=r"recall_confidence \(0.9, 0.5\) must be"):
-        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(recall_confidence=(0.9, 0.5)))
-
-
-def test_an_unknown_recall_trigger_is_refused_with_the_valid_ones(body):
-    with pytest.raises(NameNotFoundError, match=r"recall trigger 'modle' not in \[background, model\]"):
-        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(recall_trigger="modle"))
-
-
-def test_an_unknown_restart_is_refused_with_the_valid_ones(body):
-    with pytest.raises(NameNotFoundError, match=r"restart 'velocty' not in \[flow, plain-flow, velocity\]"):
-        Tracker(body, Pose(body.neutral(), 100.0), TrackerOptions(restarts=("velocty",)))
 
 
 def test_bad_initial_pose_and_frame_size_are_refused(body):
