@@ -6,7 +6,7 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,6 +24,9 @@ from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
 from pintrack.tracker import Tracker
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 METHODS = ("pintrack", "pintrack-fast", "pintrack-flow", "paper-single-solve", "twist-torso", "two-stage-dis",
            "static")
@@ -324,7 +327,7 @@ def plot_errors(rows: list[BenchRow], out_dir: Path) -> list[Path]:
     return written
 
 
-def error_figure(rows: list[BenchRow]) -> Any:
+def error_figure(rows: list[BenchRow]) -> Figure:
     """The matplotlib figure :func:`plot_errors` writes for one sequence's ``rows``.
 
     The error axis is logarithmic from :data:`PLOT_FLOOR_PX` up: frame 0 is the given pose, its error zero
