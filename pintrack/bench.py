@@ -332,7 +332,7 @@ def error_figure(rows: list[BenchRow]) -> Figure:
 
     The error axis is logarithmic from :data:`PLOT_FLOOR_PX` up: frame 0 is the given pose, its error zero
     to rounding (1e-14 px), and a log axis reaching down to it squeezed every method's line into the top
-    sixth of its panel. Each panel marks the lost threshold (:func:`lost_px`) dashed.
+    quarter of its panel. Each panel marks the lost threshold (:func:`lost_px`) dashed.
     """
     import matplotlib.pyplot as plt
 
