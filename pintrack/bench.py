@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -233,6 +233,68 @@ def run_methods(body: Body, motion: Motion, render: RenderOptions, methods: tupl
                 rows.append(replace(_score(body, motion, render, method, condition, result, times),
                                     sequence=f"{motion.name}, jitter {k}", jitter=k))
     return rows
+
+
+@dataclass(frozen=True)
+class Rendering:
+    """One rendered sequence of a benchmark run, for :func:`run_renderings`.
+
+    Attributes:
+        motion: the motion rendered (its name labels the rows).
+        render: how it is rendered.
+        condition: the condition's name, for the rows.
+    """
+
+    motion: Motion
+    render: RenderOptions
+    condition: str
+
+
+_WORKER_BODY: Body | None = None  # the body of a run_renderings worker process
+
+
+def _init_worker(urdf: str | None) -> None:
+    """Load the body once per worker; leave Ctrl-C to the parent, which stops the workers itself."""
+    import signal
+
+    global _WORKER_BODY
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _WORKER_BODY = Body.from_urdf(urdf)
+
+
+def _run_in_worker(job: tuple[Rendering, tuple[str, ...], int, bool, Mapping[str, Any] | None, int]) -> list[BenchRow]:
+    rendering, methods, repeats, peak_memory, settings, jitters = job
+    assert _WORKER_BODY is not None
+    return run_methods(_WORKER_BODY, rendering.motion, rendering.render, methods, repeats, rendering.condition,
+                       peak_memory, settings, jitters)
+
+
+def run_renderings(body: Body, urdf: str | None, renderings: list[Rendering], methods: tuple[str, ...],
+                   repeats: int = 3, peak_memory: bool = False, settings: Mapping[str, Any] | None = None,
+                   jitters: int = 0, jobs: int = 1) -> Iterator[list[BenchRow]]:
+    """Each rendering's rows (:func:`run_methods`), in the order given, ``jobs`` renderings at a time.
+
+    With ``jobs`` > 1 the renderings are tracked in that many processes of their own (each loads the body
+    from ``urdf``, None for the default, as ``body`` was). The errors are those of one at a time, to the bit:
+    each process runs the same code on the same frames. The frame rates are not: the processes share the
+    machine's cores, so a run with jobs is for accuracy (a seed set), not for speed. A Ctrl-C stops every
+    process, and the rows already yielded stand.
+    """
+    if jobs <= 1:
+        for r in renderings:
+            yield run_methods(body, r.motion, r.render, methods, repeats, r.condition, peak_memory, settings, jitters)
+        return
+    import multiprocessing
+
+    # spawned, not forked: the parent's OpenCV and BLAS thread pools do not survive a fork
+    pool = multiprocessing.get_context("spawn").Pool(jobs, initializer=_init_worker, initargs=(urdf,))
+    try:
+        jobs_in = [(r, methods, repeats, peak_memory, settings, jitters) for r in renderings]
+        yield from pool.imap(_run_in_worker, jobs_in, chunksize=1)
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
 
 
 def _traced_peak_mb(method: str, body: Body, motion: Motion, path: Path,

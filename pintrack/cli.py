@@ -229,7 +229,16 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and print (or write) its Markdown table."""
-    from pintrack.bench import CONDITIONS, METHODS, retargetable, run_methods, seed_table, sequences, table
+    from pintrack.bench import (
+        CONDITIONS,
+        METHODS,
+        Rendering,
+        retargetable,
+        run_renderings,
+        seed_table,
+        sequences,
+        table,
+    )
     from pintrack.settings import parse_settings
 
     if args.memory:
@@ -267,17 +276,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
         except ValueError:
             raise PintrackError(f"frame size {spec!r} must be WIDTHxHEIGHT, e.g. 320x240") from None
         sizes.append((w, h))
-    try:
-        seeds = [int(v) for v in args.seeds.split(",")]
-    except ValueError:
-        raise PintrackError(f"seeds {args.seeds!r} must be comma-separated integers, e.g. 0,1,2") from None
+    seeds = _seeds(args.seeds)
+    if args.jobs < 1:
+        raise PintrackError(f"jobs {args.jobs} must be 1 or more")
+    if args.jobs > 1:
+        print(f"pintrack: note: with --jobs {args.jobs} the renderings share the cores: the fps column is not a "
+              "speed figure", file=sys.stderr)
     mocap = Path(args.mocap) if args.mocap else None
     if mocap is not None and not mocap.is_dir():
         print(f"pintrack: note: mocap folder {str(mocap)!r} not found; procedural motion only", file=sys.stderr)
     elif mocap is not None and not retargetable(body):
         print("pintrack: note: BVH retargeting needs the default body's joints; procedural motion only",
               file=sys.stderr)
-    rows = []
+    renderings = []
     for w, h in sizes:
         for cname in names:
             cond = by_name[cname]
@@ -286,15 +297,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     motion = dataclasses.replace(motion, name=f"{motion.name} on {Path(args.body).stem}")
                 if seeds != [0]:  # and which rendering
                     motion = dataclasses.replace(motion, name=f"{motion.name}, seed {seed}")
-                render = dataclasses.replace(cond.render(w, h), seed=seed)
-                for row in run_methods(body, motion, render, methods, args.repeats, cond.name, args.peak_memory,
-                                       settings, args.jitter):
-                    print(f"{row.sequence:>10} {row.condition:>16} {row.size:>7} {row.method:>18}: median "
-                          f"{row.median_px:.2f} px, worst {row.worst_px:.2f} px, {row.median_mm:.1f} mm, "
-                          f"lost {100 * row.lost_share:.0f} %, {row.fps:.1f} fps", file=sys.stderr, flush=True)
-                    rows.append(row)
-                if args.out:  # a long run keeps what it has measured so far
-                    Path(args.out).write_text(table(rows))
+                renderings.append(Rendering(motion, dataclasses.replace(cond.render(w, h), seed=seed), cond.name))
+    rows = []
+    for done in run_renderings(body, args.body, renderings, tuple(methods), args.repeats, args.peak_memory, settings,
+                               args.jitter, args.jobs):
+        for row in done:
+            print(f"{row.sequence:>10} {row.condition:>16} {row.size:>7} {row.method:>18}: median "
+                  f"{row.median_px:.2f} px, worst {row.worst_px:.2f} px, {row.median_mm:.1f} mm, "
+                  f"lost {100 * row.lost_share:.0f} %, {row.fps:.1f} fps", file=sys.stderr, flush=True)
+            rows.append(row)
+        if args.out:  # a long run keeps what it has measured so far
+            Path(args.out).write_text(table(rows))
     if args.plots:
         from pintrack.bench import plot_errors
 
@@ -306,6 +319,21 @@ def cmd_bench(args: argparse.Namespace) -> int:
         Path(args.out).write_text(text)
     print(text)
     return 0
+
+
+def _seeds(spec: str) -> list[int]:
+    """The render seeds of ``--seeds``: comma-separated integers and inclusive ranges, e.g. ``0,3,40-52``."""
+    seeds: list[int] = []
+    for part in spec.split(","):
+        try:
+            lo, _, hi = part.strip().partition("-")
+            first, last = int(lo), int(hi) if hi else int(lo)
+        except ValueError:
+            first, last = 0, -1
+        if first < 0 or last < first:
+            raise PintrackError(f"seeds {spec!r} must be comma-separated integers or ranges, e.g. 0,1,2 or 40-52")
+        seeds.extend(range(first, last + 1))
+    return seeds
 
 
 def _bench_real(args: argparse.Namespace, body: Body, methods: list[str], settings: dict[str, Any]) -> int:
@@ -481,9 +509,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--jitter", type=int, default=0, metavar="N",
                    help="also track each rendering (or clip, with --video) from N copies of its initial pose "
                         "jittered by 1e-9 rad (a figure that moves with that is chance)")
-    b.add_argument("--seeds", default="0", help="comma-separated render seeds (textures, background, noise): "
-                   "each sequence is rendered and tracked once per seed, to see how much a figure owes to one "
-                   "rendering")
+    b.add_argument("--seeds", default="0", help="comma-separated render seeds or ranges, e.g. 0,1 or 40-52 "
+                   "(textures, background, noise): each sequence is rendered and tracked once per seed, to see how "
+                   "much a figure owes to one rendering")
+    b.add_argument("--jobs", type=int, default=1, metavar="N",
+                   help="track N renderings at once, each in a process of its own: the same errors, sooner, but "
+                   "the fps column is then not a speed figure (for seed sets)")
     b.set_defaults(func=cmd_bench)
 
     v = sub.add_parser("preview", help="play a result in meshcat (a self-contained page with --html)")

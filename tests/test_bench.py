@@ -50,6 +50,28 @@ def test_each_seed_renders_the_sequence_anew(tmp_path, capsys):
     assert "seeds '0,x' must be comma-separated integers" in capsys.readouterr().err
 
 
+def test_renderings_tracked_in_parallel_give_the_errors_of_one_at_a_time(tmp_path, capsys):
+    from pintrack.cli import main
+
+    args = ["bench", "--frames", "6", "--repeats", "1", "--methods", "pintrack,static", "--sizes", "160x120"]
+    serial, parallel = tmp_path / "serial.md", tmp_path / "parallel.md"
+    assert main([*args, "--seeds", "0,1,2", "--out", str(serial)]) == 0
+    assert main([*args, "--seeds", "0-2", "--jobs", "2", "--out", str(parallel)]) == 0
+    assert "the fps column is not a speed figure" in capsys.readouterr().err
+
+    def without_fps(path):  # every column but the frame rate, which a shared machine changes
+        return [line.split(" | ")[:12] for line in path.read_text().splitlines() if line.startswith("| taichi")]
+
+    rows = without_fps(serial)
+    assert len(rows) == 6 + 2 and [r[0] for r in rows[:6:2]] == ["| taichi, seed 0", "| taichi, seed 1",
+                                                                  "| taichi, seed 2"]
+    assert rows == without_fps(parallel)
+    for bad, message in ((["--seeds", "3-1"], "seeds '3-1' must be comma-separated integers or ranges"),
+                         (["--seeds", "-1"], "seeds '-1' must be"), (["--jobs", "0"], "jobs 0 must be 1 or more")):
+        assert main(["bench", *bad]) == 2
+        assert message in capsys.readouterr().err
+
+
 def test_tracker_options_set_from_the_command_line_and_a_seed_summary(tmp_path, capsys):
     from pintrack.cli import main
 
