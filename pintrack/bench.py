@@ -263,6 +263,7 @@ def _init_worker(urdf: str | None) -> None:
 
 
 def _run_in_worker(job: tuple[Rendering, tuple[str, ...], int, bool, Mapping[str, Any] | None, int]) -> list[BenchRow]:
+    """One rendering's rows, in a worker process (the body loaded by :func:`_init_worker`)."""
     rendering, methods, repeats, peak_memory, settings, jitters = job
     assert _WORKER_BODY is not None
     return run_methods(_WORKER_BODY, rendering.motion, rendering.render, methods, repeats, rendering.condition,
@@ -280,14 +281,15 @@ def run_renderings(body: Body, urdf: str | None, renderings: list[Rendering], me
     machine's cores, so a run with jobs is for accuracy (a seed set), not for speed. A Ctrl-C stops every
     process, and the rows already yielded stand.
     """
-    if jobs <= 1:
+    if jobs <= 1 or len(renderings) <= 1:
         for r in renderings:
             yield run_methods(body, r.motion, r.render, methods, repeats, r.condition, peak_memory, settings, jitters)
         return
     import multiprocessing
 
     # spawned, not forked: the parent's OpenCV and BLAS thread pools do not survive a fork
-    pool = multiprocessing.get_context("spawn").Pool(jobs, initializer=_init_worker, initargs=(urdf,))
+    pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(renderings)), initializer=_init_worker,
+                                                     initargs=(urdf,))
     try:
         jobs_in = [(r, methods, repeats, peak_memory, settings, jitters) for r in renderings]
         yield from pool.imap(_run_in_worker, jobs_in, chunksize=1)

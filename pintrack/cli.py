@@ -262,7 +262,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         Tracker(body, Pose(body.neutral(), 100.0), dataclasses.replace(TrackerOptions(), **settings))
     if args.jitter < 0:
         raise PintrackError(f"jitter {args.jitter} must be a count of runs, 0 or more")
+    if args.jobs < 1:
+        raise PintrackError(f"jobs {args.jobs} must be 1 or more")
     if args.video:
+        if args.jobs != 1:
+            print("pintrack: note: --jobs is for synthetic renderings; the real clips are tracked one at a time",
+                  file=sys.stderr)
         return _bench_real(args, body, methods, settings)
     by_name = {c.name: c for c in CONDITIONS}
     names = list(by_name) if args.conditions == "every" else args.conditions.split(",")
@@ -277,8 +282,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise PintrackError(f"frame size {spec!r} must be WIDTHxHEIGHT, e.g. 320x240") from None
         sizes.append((w, h))
     seeds = _seeds(args.seeds)
-    if args.jobs < 1:
-        raise PintrackError(f"jobs {args.jobs} must be 1 or more")
     if args.jobs > 1:
         print(f"pintrack: note: with --jobs {args.jobs} the renderings share the cores: the fps column is not a "
               "speed figure", file=sys.stderr)
