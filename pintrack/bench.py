@@ -20,6 +20,7 @@ from pintrack.keypoints import KeypointMap, KeypointTrack
 from pintrack.metrics import frame_errors
 from pintrack.options import PRESETS, TrackerOptions
 from pintrack.pose import Pose
+from pintrack.settings import parse_settings
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
@@ -79,9 +80,14 @@ def make_tracker(method: str, body: Body, pose: Pose, settings: Mapping[str, Any
     the DIS flow prediction (``--method flow``); the paper's single linear solve per frame; pintrack with
     Bregler and Malik's twist for the torso (rotation about the camera origin); DIS optical flow then a
     fit; the pose held. ``settings`` (:func:`pintrack.settings.parse_settings`) replace
-    :class:`TrackerOptions` fields of the methods that run pintrack's tracker (all but the last two).
+    :class:`TrackerOptions` fields of the methods that run pintrack's tracker (all but the last two). A
+    variant of one of those, ``"pintrack [visibility_ahead=true seed=7]"`` (see :func:`variant_of`), sets its
+    own fields on top of them.
     """
     changed = dict(settings or {})
+    method, variant = split_variant(method)
+    if variant:
+        changed.update(parse_settings(variant.split()))
     if method in _PRESET_OF:
         return Tracker(body, pose, replace(PRESETS[_PRESET_OF[method]](), **changed))
     if method == "twist-torso":
@@ -91,6 +97,28 @@ def make_tracker(method: str, body: Body, pose: Pose, settings: Mapping[str, Any
     if method == "static":
         return StaticTracker(body, pose)
     raise NameNotFoundError("method", method, METHODS)
+
+
+TRACKER_METHODS = (*_PRESET_OF, "twist-torso")  # the methods that run pintrack's tracker, which variants change
+
+
+def variant_of(method: str, spec: str) -> str:
+    """The label of ``method`` run with the :class:`TrackerOptions` fields of ``spec`` (``NAME=VALUE ...``).
+
+    Raises:
+        NameNotFoundError: ``method`` does not run pintrack's tracker, or ``spec`` names no option.
+        OptionError: a field of ``spec`` is not ``NAME=VALUE`` or cannot be read as its type.
+    """
+    if method not in TRACKER_METHODS:
+        raise NameNotFoundError("method with tracker options", method, TRACKER_METHODS)
+    parse_settings(spec.split())
+    return f"{method} [{' '.join(spec.split())}]"
+
+
+def split_variant(method: str) -> tuple[str, str]:
+    """(method, spec) of a label of :func:`variant_of` (spec empty for a plain method)."""
+    base, _, spec = method.partition(" [")
+    return base, spec.removesuffix("]")
 
 
 @dataclass(frozen=True)
@@ -370,6 +398,40 @@ def seed_table(rows: list[BenchRow]) -> str:
         lines.append(f"| {seq} | {cond} | {size} | {method} | {len(rs)} | {float(np.exp(np.mean(np.log(med)))):.2f} "
                      f"| {float(np.mean([r.error_px.mean() for r in rs])):.2f} "
                      f"| {float(np.mean([r.worst_px for r in rs])):.2f} | {meet} |\n")
+    return head + "".join(lines)
+
+
+def variant_table(rows: list[BenchRow]) -> str:
+    """Each variant's renderings against its method's on the same ones, as a Markdown table ('' without variants).
+
+    A variant (:func:`variant_of`) and its method track the same renderings, so each rendering is a paired
+    comparison: the table counts those where the variant's median and worst frame are lower and higher than
+    the method's, per condition and size, with the geometric means of the medians and the means of the
+    worst frames of both. Which way a handful of renderings go is chance as often as not (BENCHMARKS.md).
+    """
+    plain = {(r.sequence, r.condition, r.size, r.method): r for r in rows}
+    groups: dict[tuple[str, str, str, str], list[tuple[BenchRow, BenchRow]]] = {}
+    for r in rows:
+        base, spec = split_variant(r.method)
+        if spec and (r.sequence, r.condition, r.size, base) in plain:
+            pair = (plain[(r.sequence, r.condition, r.size, base)], r)
+            groups.setdefault((r.condition, r.size, base, r.method), []).append(pair)
+    if not groups:
+        return ""
+    head = ("| condition | size | method | variant | renderings | median 2D, geometric mean [px] | worst 2D, mean [px] "
+            "| median lower / higher | worst lower / higher |\n|---|---|---|---|---|---|---|---|---|\n")
+    lines = []
+    for (cond, size, base, method), pairs in sorted(groups.items()):
+        a = np.array([[p.median_px, p.worst_px] for p, _ in pairs])
+        b = np.array([[v.median_px, v.worst_px] for _, v in pairs])
+
+        def gm(x: NDArray[np.float64]) -> float:
+            return float(np.exp(np.mean(np.log(np.maximum(x, 1e-9)))))
+
+        lines.append(f"| {cond} | {size} | {base} | {split_variant(method)[1]} | {len(pairs)} "
+                     f"| {gm(a[:, 0]):.2f} -> {gm(b[:, 0]):.2f} | {a[:, 1].mean():.2f} -> {b[:, 1].mean():.2f} "
+                     f"| {int(np.sum(b[:, 0] < a[:, 0]))} / {int(np.sum(b[:, 0] > a[:, 0]))} "
+                     f"| {int(np.sum(b[:, 1] < a[:, 1]))} / {int(np.sum(b[:, 1] > a[:, 1]))} |\n")
     return head + "".join(lines)
 
 

@@ -232,12 +232,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from pintrack.bench import (
         CONDITIONS,
         METHODS,
+        TRACKER_METHODS,
         Rendering,
         retargetable,
         run_renderings,
         seed_table,
         sequences,
         table,
+        variant_of,
+        variant_table,
     )
     from pintrack.settings import parse_settings
 
@@ -258,8 +261,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise NameNotFoundError("method", m, METHODS)
     settings = parse_settings(args.set or [])
     body = Body.from_urdf(args.body)
-    if settings:  # a value out of range is refused before anything is rendered
-        Tracker(body, Pose(body.neutral(), 100.0), dataclasses.replace(TrackerOptions(), **settings))
+    variants = [variant_of(m, spec) for spec in args.variant for m in methods if m in TRACKER_METHODS]
+    if args.variant and not variants:
+        raise PintrackError("--variant needs one of the methods that run pintrack's tracker: "
+                            + ", ".join(TRACKER_METHODS))
+    for spec in ["", *args.variant]:  # a value out of range is refused before anything is rendered
+        if settings or spec:
+            changed = {**settings, **parse_settings(spec.split())}
+            Tracker(body, Pose(body.neutral(), 100.0), dataclasses.replace(TrackerOptions(), **changed))
+    methods += variants
     if args.jitter < 0:
         raise PintrackError(f"jitter {args.jitter} must be a count of runs, 0 or more")
     if args.jobs < 1:
@@ -318,6 +328,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     text = table(rows)
     if len(seeds) > 1 or args.jitter:
         text += "\n" + seed_table(rows)
+    if variants:
+        text += "\n" + variant_table(rows)
     if args.out:
         Path(args.out).write_text(text)
     print(text)
@@ -509,6 +521,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--body", default=None, help=body_help)
     b.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=set_help + "; applies to the methods that run pintrack's tracker, not two-stage-dis or static")
+    b.add_argument("--variant", action="append", default=[], metavar="'NAME=VALUE ...'",
+                   help="also run each method that runs pintrack's tracker with these TrackerOptions fields "
+                   "(space-separated; repeatable, one variant each), and compare each variant with its method "
+                   "rendering by rendering, e.g. --variant 'visibility_ahead=true' --variant 'seed=7'")
     b.add_argument("--jitter", type=int, default=0, metavar="N",
                    help="also track each rendering (or clip, with --video) from N copies of its initial pose "
                         "jittered by 1e-9 rad (a figure that moves with that is chance)")

@@ -72,6 +72,37 @@ def test_renderings_tracked_in_parallel_give_the_errors_of_one_at_a_time(tmp_pat
         assert message in capsys.readouterr().err
 
 
+def test_a_variant_runs_beside_its_method_and_is_compared_rendering_by_rendering(tmp_path, capsys):
+    import pytest
+
+    from pintrack.bench import split_variant, variant_of
+    from pintrack.cli import main
+    from pintrack.errors import NameNotFoundError, OptionError
+
+    label = variant_of("pintrack", " fine_iterations=1   iterations=1 ")
+    assert label == "pintrack [fine_iterations=1 iterations=1]"
+    assert split_variant(label) == ("pintrack", "fine_iterations=1 iterations=1")
+    assert split_variant("static") == ("static", "")
+    with pytest.raises(NameNotFoundError, match="'static' not in"):
+        variant_of("static", "seed=7")
+    with pytest.raises(OptionError):
+        variant_of("pintrack", "fine_iterations")
+    out = tmp_path / "b.md"
+    assert main(["bench", "--frames", "6", "--repeats", "1", "--methods", "pintrack,static", "--sizes", "160x120",
+                 "--seeds", "0,5", "--variant", "fine_iterations=1 iterations=1", "--out", str(out)]) == 0
+    text = out.read_text()
+    # the static baseline takes no tracker options, so it has no variant; the variant's rows sit beside the method's
+    assert "| taichi, seed 5 | all | 160x120 | pintrack [fine_iterations=1 iterations=1] | 6 |" in text
+    assert "static [" not in text
+    paired = [r for r in text.splitlines() if r.startswith("| all | 160x120 | pintrack | fine_iterations=1")]
+    # one Gauss-Newton iteration per level leaves each frame's solve short: worse on both renderings
+    assert len(paired) == 1 and paired[0].split(" | ")[4] == "2" and paired[0].endswith("| 0 / 2 | 0 / 2 |")
+    assert main(["bench", "--methods", "static", "--variant", "seed=7"]) == 2
+    assert "--variant needs one of the methods that run pintrack's tracker" in capsys.readouterr().err
+    assert main(["bench", "--variant", "seed=-1"]) == 2
+    assert "seed=-1 must be within" in capsys.readouterr().err
+
+
 def test_tracker_options_set_from_the_command_line_and_a_seed_summary(tmp_path, capsys):
     from pintrack.cli import main
 
