@@ -407,7 +407,9 @@ def variant_table(rows: list[BenchRow]) -> str:
     A variant (:func:`variant_of`) and its method track the same renderings, so each rendering is a paired
     comparison: the table counts those where the variant's median and worst frame are lower and higher than
     the method's, per condition and size, with the geometric means of the medians and the means of the
-    worst frames of both. Which way a handful of renderings go is chance as often as not (BENCHMARKS.md).
+    worst frames of both. Which way a handful of renderings go is chance as often as not (BENCHMARKS.md), so
+    each count has the two-sided sign test's p-value beside it: the chance of a split at least that uneven
+    if either were as likely to be lower (ties left out).
     """
     plain = {(r.sequence, r.condition, r.size, r.method): r for r in rows}
     groups: dict[tuple[str, str, str, str], list[tuple[BenchRow, BenchRow]]] = {}
@@ -419,7 +421,7 @@ def variant_table(rows: list[BenchRow]) -> str:
     if not groups:
         return ""
     head = ("| condition | size | method | variant | renderings | median 2D, geometric mean [px] | worst 2D, mean [px] "
-            "| median lower / higher | worst lower / higher |\n|---|---|---|---|---|---|---|---|---|\n")
+            "| median lower / higher (p) | worst lower / higher (p) |\n|---|---|---|---|---|---|---|---|---|\n")
     lines = []
     for (cond, size, base, method), pairs in sorted(groups.items()):
         a = np.array([[p.median_px, p.worst_px] for p, _ in pairs])
@@ -430,9 +432,22 @@ def variant_table(rows: list[BenchRow]) -> str:
 
         lines.append(f"| {cond} | {size} | {base} | {split_variant(method)[1]} | {len(pairs)} "
                      f"| {gm(a[:, 0]):.2f} -> {gm(b[:, 0]):.2f} | {a[:, 1].mean():.2f} -> {b[:, 1].mean():.2f} "
-                     f"| {int(np.sum(b[:, 0] < a[:, 0]))} / {int(np.sum(b[:, 0] > a[:, 0]))} "
-                     f"| {int(np.sum(b[:, 1] < a[:, 1]))} / {int(np.sum(b[:, 1] > a[:, 1]))} |\n")
+                     f"| {_split(b[:, 0], a[:, 0])} | {_split(b[:, 1], a[:, 1])} |\n")
     return head + "".join(lines)
+
+
+def sign_test_p(lower: int, higher: int) -> float:
+    """Two-sided sign test: the chance of a split of ``lower`` against ``higher`` at least this uneven at even odds."""
+    from scipy.stats import binomtest
+
+    n = lower + higher
+    return 1.0 if n == 0 else float(binomtest(lower, n, 0.5).pvalue)
+
+
+def _split(variant: NDArray[np.float64], base: NDArray[np.float64]) -> str:
+    """'lower / higher (p)' of ``variant`` against ``base``, rendering by rendering."""
+    lower, higher = int(np.sum(variant < base)), int(np.sum(variant > base))
+    return f"{lower} / {higher} (p {sign_test_p(lower, higher):.2g})"
 
 
 def plot_errors(rows: list[BenchRow], out_dir: Path) -> list[Path]:

@@ -96,11 +96,24 @@ def test_a_variant_runs_beside_its_method_and_is_compared_rendering_by_rendering
     assert "static [" not in text
     paired = [r for r in text.splitlines() if r.startswith("| all | 160x120 | pintrack | fine_iterations=1")]
     # one Gauss-Newton iteration per level leaves each frame's solve short: worse on both renderings
-    assert len(paired) == 1 and paired[0].split(" | ")[4] == "2" and paired[0].endswith("| 0 / 2 | 0 / 2 |")
+    assert len(paired) == 1 and paired[0].split(" | ")[4] == "2"
+    assert paired[0].endswith("| 0 / 2 (p 0.5) | 0 / 2 (p 0.5) |")
     assert main(["bench", "--methods", "static", "--variant", "seed=7"]) == 2
     assert "--variant needs one of the methods that run pintrack's tracker" in capsys.readouterr().err
     assert main(["bench", "--variant", "seed=-1"]) == 2
     assert "seed=-1 must be within" in capsys.readouterr().err
+
+
+def test_the_sign_test_gives_the_binomial_tail_of_an_even_coin():
+    from math import comb
+
+    from pintrack.bench import sign_test_p
+
+    # 2 * P(X <= 2) for X ~ Binomial(10, 1/2), written out
+    assert abs(sign_test_p(2, 8) - 2 * sum(comb(10, k) for k in range(3)) / 2**10) < 1e-12
+    assert sign_test_p(8, 2) == sign_test_p(2, 8)
+    assert sign_test_p(5, 5) == 1.0 and sign_test_p(0, 0) == 1.0
+    assert sign_test_p(29, 23) > 0.4  # the twist torso against pintrack's on 52 renderings: chance
 
 
 def test_tracker_options_set_from_the_command_line_and_a_seed_summary(tmp_path, capsys):
