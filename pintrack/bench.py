@@ -392,13 +392,23 @@ def seed_table(rows: list[BenchRow]) -> str:
             "| worst 2D, mean [px] | meeting the bars |\n|---|---|---|---|---|---|---|---|---|\n")
     lines = []
     for (seq, cond, size, method), rs in sorted(groups.items(), key=lambda kv: (kv[0][0] == "every sequence", kv[0])):
-        unit = int(size.split("x")[0]) / 320
-        med = np.array([max(r.median_px, 1e-9) for r in rs])
+        unit = _width(size) / 320
         meet = sum(r.median_px <= 3 * unit and r.worst_px <= 10 * unit and r.median_mm <= 80 for r in rs)
-        lines.append(f"| {seq} | {cond} | {size} | {method} | {len(rs)} | {float(np.exp(np.mean(np.log(med)))):.2f} "
+        lines.append(f"| {seq} | {cond} | {size} | {method} | {len(rs)} "
+                     f"| {_geometric_mean(np.array([r.median_px for r in rs])):.2f} "
                      f"| {float(np.mean([r.error_px.mean() for r in rs])):.2f} "
                      f"| {float(np.mean([r.worst_px for r in rs])):.2f} | {meet} |\n")
     return head + "".join(lines)
+
+
+def _width(size: str) -> int:
+    """The width [px] of a row's frame size ("320x240")."""
+    return int(size.split("x")[0])
+
+
+def _geometric_mean(values: NDArray[np.float64]) -> float:
+    """The geometric mean of ``values`` (N,), each floored at 1e-9 (a rendering tracked to rounding has 0)."""
+    return float(np.exp(np.mean(np.log(np.maximum(values, 1e-9)))))
 
 
 def variant_table(rows: list[BenchRow]) -> str:
@@ -417,21 +427,18 @@ def variant_table(rows: list[BenchRow]) -> str:
         base, spec = split_variant(r.method)
         if spec and (r.sequence, r.condition, r.size, base) in plain:
             pair = (plain[(r.sequence, r.condition, r.size, base)], r)
-            groups.setdefault((r.condition, r.size, base, r.method), []).append(pair)
+            groups.setdefault((r.condition, r.size, base, spec), []).append(pair)
     if not groups:
         return ""
     head = ("| condition | size | method | variant | renderings | median 2D, geometric mean [px] | worst 2D, mean [px] "
             "| median lower / higher (p) | worst lower / higher (p) |\n|---|---|---|---|---|---|---|---|---|\n")
     lines = []
-    for (cond, size, base, method), pairs in sorted(groups.items()):
+    for (cond, size, base, spec), pairs in sorted(groups.items()):
         a = np.array([[p.median_px, p.worst_px] for p, _ in pairs])
         b = np.array([[v.median_px, v.worst_px] for _, v in pairs])
-
-        def gm(x: NDArray[np.float64]) -> float:
-            return float(np.exp(np.mean(np.log(np.maximum(x, 1e-9)))))
-
-        lines.append(f"| {cond} | {size} | {base} | {split_variant(method)[1]} | {len(pairs)} "
-                     f"| {gm(a[:, 0]):.2f} -> {gm(b[:, 0]):.2f} | {a[:, 1].mean():.2f} -> {b[:, 1].mean():.2f} "
+        lines.append(f"| {cond} | {size} | {base} | {spec} | {len(pairs)} "
+                     f"| {_geometric_mean(a[:, 0]):.2f} -> {_geometric_mean(b[:, 0]):.2f} "
+                     f"| {a[:, 1].mean():.2f} -> {b[:, 1].mean():.2f} "
                      f"| {_split(b[:, 0], a[:, 0])} | {_split(b[:, 1], a[:, 1])} |\n")
     return head + "".join(lines)
 
@@ -483,7 +490,7 @@ def error_figure(rows: list[BenchRow]) -> Figure:
         mine = [r for r in rows if (r.condition, r.size) == (cond, size)]
         for r in mine:
             ax.plot(r.error_px, label=r.method, lw=1)
-        limit = lost_px(int(size.split("x")[0]))
+        limit = lost_px(_width(size))
         ax.axhline(limit, color="grey", ls="--", lw=0.8, label=f"lost (> {limit:g} px)")
         ax.set_title(f"{rows[0].sequence}: {cond}, {size}", fontsize=9)
         ax.set_ylabel("2D error [px]")
