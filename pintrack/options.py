@@ -232,6 +232,22 @@ class TrackerOptions:
             19). Weight 10 gave 1.75 / 2.85 / 9.74 there (the median higher on 30 than at 20), and weight 50
             did worse than 20 on 13 renderings of seeds 0-7. It costs about a sixth of the speed in memory,
             and less within the bench's noise (BENCHMARKS.md, "The silhouette term").
+        colour_weight: weight, in the search's score, of each telling part's colour: how much of the part's
+            silhouette covers pixels whose chroma is more like its first-frame colours than like those of
+            what the rest of the body (or the background) puts there (:mod:`pintrack.colour`; in [-1, 1]
+            a part, beside the appearance score's [-1, 1]). Only parts whose colours the rest of the body
+            does not share take part: bare hands, not sleeves the sweater's colour. A grey video has no
+            colour, and this does nothing there (0: off); the synthetic renderings' parts are tinted only
+            slightly, and few of them tell. On by default in
+            ``flow()`` only, where it lets the sweep run: on the real clips the sweep alone took walk from
+            0.134 to 0.185 shoulder widths, moving its right wrist off its hand (BENCHMARKS.md, "Colour in
+            the search").
+        sweep_needs_colour: the sweep (``sweep_every``) searches only the chains with a part whose colour
+            tells it from the rest of the body (a bare hand, :attr:`pintrack.colour.ColourModel.telling`),
+            which ``colour_weight`` then scores (``flow()``). Without the colour the sweep did harm under
+            ``flow()``: on the real clip walk (above), and on the 52 held-out synthetic renderings, whose
+            parts are only slightly tinted (mean worst frame 13.81 -> 15.76 px, renderings meeting the
+            core issue's bars 19 -> 12; BENCHMARKS.md, "Colour in the search").
         keyframe_like_template: the first-frame model's pixels count only where a fresh template would take
             them at the last pose, facing the camera and inside their part's silhouette, at the lesser of
             their facing then and now (:meth:`Tracker._visible`); off (the default): wherever the z-buffer
@@ -313,6 +329,8 @@ class TrackerOptions:
     sweep_parts: tuple[str, ...] = DEFAULT_SWEEP_PARTS
     restart_coverage: float = 0.1
     foreground_weight: float = 20.0
+    colour_weight: float = 0.0
+    sweep_needs_colour: bool = False
     keyframe_like_template: bool = False
     visibility_ahead: bool = False
     blas_threads: int = 1
@@ -375,11 +393,18 @@ class TrackerOptions:
         The silhouette term (``foreground_weight``) is off here: with it at 20 the clips went 0.306 / 0.238 /
         0.135 -> 0.282 / 0.229 / 0.160, and 59.0 / 80.2 / 96.6 % -> 59.0 / 83.7 / 92.6 % of the points within
         0.3 shoulder widths, level on the mean of the three (BENCHMARKS.md, "The silhouette term").
-        The sweep of the arms (``sweep_every``) is off here, as the recall is: both search limbs by their
-        likeness to the first frame, which is what folding clothes and turning hands spoil.
+        The sweep of the arms (``sweep_every``) runs here on the arms whose hands tell by their colour, with
+        that colour in its score (``colour_weight``, ``sweep_needs_colour``): on those clips the elbow and
+        wrist error went 0.298 / 0.238 / 0.134 -> 0.278 / 0.238 / 0.122 shoulder widths (book / sister /
+        walk; 57.6 / 80.2 / 96.6 % -> 60.2 / 80.2 / 99.1 % of the points within 0.3), at 9.4 / 11.9 / 8.9
+        fps against 11.9 / 12.0 / 10.8. Sister's first frame hides the hands, so none of its arms tells by
+        its colour and none is swept. The sweep without the colour searched
+        limbs by their grey likeness to the first frame only, which folding clothes and turning hands
+        spoil: walk went to 0.185 shoulder widths (81.8 % within 0.3). On grey video this preset is what it
+        was before the colour.
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
-                   recall=False, foreground_weight=0.0, sweep_every=0)
+                   recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True)
 
     @classmethod
     def fast(cls) -> TrackerOptions:
@@ -409,7 +434,7 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
     "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0), "sweep_every": (0, np.inf),
     "search_coverage": (0.0, np.inf), "restart_coverage": (0.0, 2.0), "blas_threads": (0, np.inf),
-    "foreground_weight": (0.0, np.inf), "seed": (0, np.inf),
+    "foreground_weight": (0.0, np.inf), "colour_weight": (0.0, np.inf), "seed": (0, np.inf),
 }
 # the option sets `pintrack track --method` names, for the command line and the benchmark alike
 PRESETS = {"pintrack": TrackerOptions, "fast": TrackerOptions.fast, "flow": TrackerOptions.flow,

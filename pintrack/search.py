@@ -293,7 +293,8 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
                   centres: NDArray[np.float64], img: Level, cam: Camera, min_facing: float,
                   light: NDArray[np.float64], rng: np.random.Generator, samples: int = 100,
                   rounds: tuple[float, ...] = (0.5, 0.2, 0.08), keep: int = 6,
-                  coverage: Coverage | None = None) -> tuple[NDArray[np.float64], float]:
+                  coverage: Coverage | None = None,
+                  colour: tuple[Coverage, ...] = ()) -> tuple[NDArray[np.float64], float]:
     """The chain's angles whose parts' appearance best fits the frame, searched part by part, coarse to fine.
 
     A chain's parts hang from it one after another (upper arm, forearm, hand), and a part's place depends
@@ -321,6 +322,9 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
         keep: how many of the best seed the next round.
         coverage: if given, each sample's score adds its :func:`coverage_scores` times ``coverage.weight``
             (of the parts carried so far).
+        colour: each sample's score adds each of these :func:`coverage_scores` times its weight, at every
+            stage (one a part, of its colour's evidence, :mod:`pintrack.colour`): a hand's colour says where
+            the forearm carrying it goes before the hand's own stage.
 
     Returns:
         (J,) float64 the best angles [rad] and their score over all the chain's parts.
@@ -337,6 +341,8 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
             out = appearance_scores(kin, sub, parent, angles, img, cam, min_facing, light)
             if coverage is not None and coverage.weight:
                 out = out + coverage.weight * coverage_scores(kin, coverage, parent, angles, cam, upto)
+            for cov in colour:
+                out = out + cov.weight * coverage_scores(kin, cov, parent, angles, cam)
             return out
 
         scores = score(pool)

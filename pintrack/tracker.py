@@ -25,6 +25,7 @@ from threadpoolctl import ThreadpoolController
 from pintrack.background import BackgroundMosaic, distance_outside
 from pintrack.body import Body
 from pintrack.camera import Camera
+from pintrack.colour import ColourModel, chroma_bins
 from pintrack.constraints import MotionModel, motion_model, normal_equations, pixel_flow
 from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.flowfit import flow_step
@@ -316,6 +317,9 @@ class Tracker:
         self._memory: list[NDArray[np.float64] | None] = [None] * len(body.chains)  # see _recall
         self._kinematics: list[ChainKinematics] | None = None  # see _searched, made on first use
         self._shapes: list[ChainShapes] | None = None  # the chains' ellipsoids, for the search's coverage, likewise
+        self._colour: ColourModel | None = None  # each part's first-frame chroma (colour_weight; None: grey video)
+        self._bins: tuple[int, NDArray[np.intp] | None] | None = None  # this frame's chroma bins, once a frame
+        self._frame: NDArray[np.generic] | None = None  # this frame as given, for its colour (with the model)
         self._part_models: dict[int, PartModel] = {}  # chain -> its first-frame model at full resolution
         self._search_frame = [-(10**9)] * len(body.chains)  # the frame each chain was last searched in
         self._lost_search_frame = [-(10**9)] * len(body.chains)  # ... and last searched in as lost
@@ -373,8 +377,11 @@ class Tracker:
             self._prev = pyr
             if opts.keyframe_weight > 0:
                 self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(levels)]
+            if opts.colour_weight > 0 and arr.ndim == 3:
+                self._colour = self._colour_model(arr)
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
         pose = self.pose
+        self._frame = arr if self._colour is not None else None
         prev_grey, self._prev_grey = self._prev_grey, grey
         self._flow = None
         if opts.flow_init and grey is not None and prev_grey is not None:
@@ -622,13 +629,18 @@ class Tracker:
         frames after the first, so that a frame seldom searches two; none sooner than ``search_every`` after
         its last search, and none on a frame where ``lost_chains`` is not empty: that frame's search and
         restart are the lost chains'. Sweeping the others there too was worse over 300 frames (BENCHMARKS.md,
-        "The sweep by default").
+        "The sweep by default"). With ``sweep_needs_colour``, only the chains with a part of telling colour
+        (:attr:`pintrack.colour.ColourModel.telling`) come round, at their places in the rota.
         """
         every, chains = self.options.sweep_every, self._sweep_chains
         if not (every and self.options.search) or lost_chains:
             return []
+        eligible = set(chains)
+        if self.options.sweep_needs_colour:
+            telling = self._colour.telling if self._colour is not None else np.zeros(len(self.body.parts), bool)
+            eligible = {c for c in chains if telling[list(self.body.chains[c].parts)].any()}
         return [c for i, c in enumerate(chains)
-                if (self._index + i * every // len(chains)) % every == 0
+                if c in eligible and (self._index + i * every // len(chains)) % every == 0
                 and self._index - self._search_frame[c] >= self.options.search_every]
 
     def _searched(self, img: Level, pose: Pose, chains: list[int]) -> Pose:
@@ -671,16 +683,59 @@ class Tracker:
             rng = np.random.default_rng([self._index, c, seed] if seed else [self._index, c])
             q[idx], _ = search_angles(kin, model, parent, centres, img, cam, self.options.min_facing,
                                       self._light, rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP,
-                                      coverage=coverage)
+                                      coverage=coverage, colour=self._colour_coverage(c, shapes[c], q, cam))
         return Pose(q, pose.scale_px_per_m)
+
+    def _colour_model(self, frame: NDArray[np.generic]) -> ColourModel | None:
+        """The first frame's :class:`pintrack.colour.ColourModel` at the initial pose (None for a grey video)."""
+        h, w = frame.shape[:2]
+        cam = Camera(w, h, self.pose.scale_px_per_m)
+        centres, rots = self.body.part_poses(self.pose.q, self._data)
+        ras = rasterize(cam, centres, rots, np.array([p.semi_axes for p in self.body.parts]))
+        chain_of = np.full(len(self.body.parts), -1, dtype=np.intp)
+        for c, chain in enumerate(self.body.chains):
+            chain_of[list(chain.parts)] = c
+        return ColourModel.of(np.asarray(frame, dtype=np.uint8), ras.part_id, chain_of)
+
+    def _colour_coverage(self, c: int, shapes: ChainShapes, q: NDArray[np.float64],
+                         cam: Camera) -> tuple[Coverage, ...]:
+        """The search's colour terms for chain ``c`` at ``q``: one :class:`Coverage` a part of telling colour.
+
+        A part of telling colour is one whose first-frame colours the rest of the body's do not share
+        (:attr:`pintrack.colour.ColourModel.telling`): a bare hand below a sleeve the sweater's colour.
+        Its evidence is that of its colour against what the rest of the body at ``q`` puts at each pixel
+        (:meth:`pintrack.colour.ColourModel.evidence`), weighted ``TrackerOptions.colour_weight``. An empty
+        tuple without the colour model. (The map at the pyramid level nearest 320 px wide, a quarter of the
+        work at 640x480, did worse on walk: 0.122 -> 0.142 shoulder widths, 99.1 -> 94.3 % within 0.3.)
+        """
+        if self._colour is None or self._frame is None:
+            return ()
+        parts = sorted(self.body.chains[c].parts)
+        telling = [i for i, k in enumerate(parts) if self._colour.telling[k]]
+        if not telling:
+            return ()
+        if self._bins is None or self._bins[0] != self._index:
+            self._bins = (self._index, chroma_bins(np.asarray(self._frame, dtype=np.uint8)))
+        bins = self._bins[1]
+        if bins is None:
+            return ()
+        behind = self._rest_of_body(q, tuple(parts), cam)
+        return tuple(Coverage(ChainShapes(shapes.joint[[i]], shapes.centre[[i]], shapes.rotation[[i]],
+                                          shapes.semi_axes[[i]]),
+                              self._colour.evidence(bins, parts[i], behind), self.options.colour_weight)
+                     for i in telling)
 
     def _unclaimed(self, foreground: NDArray[np.float32], q: NDArray[np.float64], parts: tuple[int, ...],
                    cam: Camera) -> NDArray[np.float32]:
         """``foreground`` (H, W) with the pixels of every part but ``parts`` at ``q`` zeroed (they are claimed)."""
-        others = [k for k in range(len(self.body.parts)) if k not in parts]
+        return np.where(self._rest_of_body(q, parts, cam) >= 0, 0.0, foreground).astype(np.float32)
+
+    def _rest_of_body(self, q: NDArray[np.float64], parts: tuple[int, ...], cam: Camera) -> NDArray[np.intp]:
+        """(H, W) int the part each pixel shows at ``q`` when ``parts`` are left out (-1: none)."""
+        others = np.array([k for k in range(len(self.body.parts)) if k not in parts], dtype=np.intp)
         centres, rots = self.body.part_poses(q, self._data)
         ras = rasterize(cam, centres[others], rots[others], np.array([self.body.parts[k].semi_axes for k in others]))
-        return np.where(ras.part_id >= 0, 0.0, foreground).astype(np.float32)
+        return np.where(ras.part_id >= 0, others[np.maximum(ras.part_id, 0)], -1)
 
     def _part_model(self, key: _Template, parts: tuple[int, ...], kin: ChainKinematics) -> PartModel:
         """The first-frame model ``key``'s points on ``parts`` (at most ``_SEARCH_POINTS`` a part), for the search."""

@@ -1,0 +1,137 @@
+import cv2
+import numpy as np
+
+from pintrack.body import Body
+from pintrack.camera import Camera
+from pintrack.colour import ColourModel, chroma_bins
+from pintrack.image import pyramid
+from pintrack.options import TrackerOptions
+from pintrack.pose import Pose
+from pintrack.raster import rasterize
+from pintrack.synth.motion import Motion
+from pintrack.synth.render import RenderOptions
+from pintrack.synth.sequence import frames
+from pintrack.tracker import Tracker
+from tests.test_search import _thrown_arm
+
+# BGR colours: a blue sweater, a skin-coloured hand and face, a green wall
+_SWEATER, _SKIN, _WALL = (200, 60, 30), (120, 150, 220), (60, 170, 60)
+_TORSO, _SLEEVE, _HAND, _HEAD = 0, 1, 2, 3
+_CHAIN_OF = np.array([-1, 0, 0, 1])  # the sleeve and the hand are one arm
+
+
+def _scene(hand_at: tuple[int, int], seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(H, W, 3) uint8 a painted frame with noise, and (H, W) int its parts (-1: the wall).
+
+    A torso and a sleeve in the sweater's colour, a hand and a head in skin, on the wall; the hand's
+    centre at ``hand_at`` (x, y) [px].
+    """
+    frame = np.empty((120, 160, 3), np.uint8)
+    frame[:] = _WALL
+    part = np.full((120, 160), -1, np.intp)
+    shapes = [(_TORSO, (60, 40, 100, 110)), (_SLEEVE, (100, 40, 120, 110)), (_HEAD, (70, 10, 90, 38))]
+    for k, (x0, y0, x1, y1) in shapes:
+        part[y0:y1, x0:x1] = k
+    hand = np.zeros((120, 160), np.uint8)
+    cv2.circle(hand, hand_at, 7, 1, -1)
+    part[hand > 0] = _HAND
+    for k, colour in ((_TORSO, _SWEATER), (_SLEEVE, _SWEATER), (_HAND, _SKIN), (_HEAD, _SKIN)):
+        frame[part == k] = colour
+    noise = np.random.default_rng(seed).normal(0.0, 4.0, frame.shape)
+    return np.clip(frame + noise, 0, 255).astype(np.uint8), part
+
+
+def test_a_grey_video_has_no_colour():
+    frame, part = _scene((110, 100))
+    grey = cv2.cvtColor(cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY), cv2.COLOR_GRAY2BGR)
+    assert chroma_bins(grey) is None and chroma_bins(grey[:, :, 0]) is None
+    assert ColourModel.of(grey, part, _CHAIN_OF) is None
+    bins = chroma_bins(frame)
+    assert bins is not None and bins.shape == part.shape and 0 <= bins.min() and bins.max() < 32 * 32
+
+
+def test_a_bare_hand_tells_by_its_colour_and_a_sleeve_the_sweaters_colour_does_not():
+    frame, part = _scene((110, 100))
+    model = ColourModel.of(frame, part, _CHAIN_OF)
+    assert model is not None
+    # the head shares the hand's colour but is a small share of the rest of the body; the torso's colour is
+    # the sleeve's, most of the rest
+    assert model.distinct[_HAND] > 0.5 and model.distinct[_SLEEVE] < 0.1 and model.distinct[_TORSO] < 0.3
+    assert list(model.telling) == [False, False, True, True]
+
+
+def test_a_hands_evidence_is_of_its_colour_against_what_the_rest_of_the_body_puts_there():
+    """The hand swung onto the torso: there its evidence is high against the sweater the torso puts there;
+    on the rest of the torso and on the wall it is low; on the head, whose colour is the hand's, it is
+    near 0 (the colour cannot tell them apart there, so it does not pretend to)."""
+    model = ColourModel.of(*_scene((110, 100)), _CHAIN_OF)
+    assert model is not None
+    later, part = _scene((80, 70), seed=1)
+    bins = chroma_bins(later)
+    assert bins is not None
+    behind = _scene((-50, -50))[1]  # the same scene without the hand: what the rest of the body shows
+    ev = model.evidence(bins, _HAND, np.where(behind == _SLEEVE, -1, behind))  # the hand's chain left out
+    assert ev.shape == part.shape and ev.dtype == np.float32
+    assert ev[70, 80] > 0.8  # the hand, on the torso
+    assert ev[100, 70] < -0.8 and ev[10, 10] < -0.8  # the torso away from it, the wall
+    assert abs(float(ev[20, 80])) < 0.3  # the head
+
+
+def _tinted(body: Body, motion: Motion, k: int, grey: np.ndarray) -> np.ndarray:
+    """(H, W, 3) uint8 rendered frame ``k`` with its hands tinted skin and the rest of the body the sweater."""
+    centres, rots = body.part_poses(motion.q[k])
+    cam = Camera(grey.shape[1], grey.shape[0], float(motion.scale[k]))
+    part = rasterize(cam, centres, rots, np.array([p.semi_axes for p in body.parts])).part_id
+    out = np.repeat((grey[:, :, 0] if grey.ndim == 3 else grey)[:, :, None].astype(np.float64), 3, axis=2)
+    for k, p in enumerate(body.parts):
+        out[part == k] *= (0.6, 0.8, 1.3) if p.name.endswith("hand") else (1.2, 0.8, 0.6)
+    return np.clip(out, 0, 255).astype(np.uint8)
+
+
+def test_a_hand_swung_beyond_the_solves_reach_on_plain_clothes_is_found_by_its_colour(body):
+    """Untextured parts, the left arm swung far between two frames: the search's grey appearance score has
+    nothing to go by and leaves the hand 10-18 px off on 7 of 8 seeded searches, while with the hand's
+    colour (the hands tinted skin, the rest of the body a sweater's colour) it finds it within 2 px on 6."""
+    motion, _, _ = _thrown_arm(body)
+    grey = list(frames(body, motion, RenderOptions(texture_contrast=0.0, background_speed_px=0.0)))
+    video = [_tinted(body, motion, k, g) for k, g in enumerate(grey)]
+    c = next(i for i, ch in enumerate(body.chains) if ch.name.startswith("left_shoulder"))
+    hand = next(k for k, p in enumerate(body.parts) if p.name == "left_hand")
+    truth = body.part_poses(motion.q[1])[0][hand, :2]
+    found = {}
+    for weight in (0.0, 1.0):
+        errors = []
+        for seed in range(8):
+            tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])),
+                              TrackerOptions(colour_weight=weight, seed=seed))
+            tracker.step(video[0])
+            assert (tracker._colour is not None) == (weight > 0)
+            tracker._index, tracker._frame = 1, video[1]  # as the step to frame 1 leaves them before its search
+            got = tracker._searched(pyramid(video[1], 1)[0], tracker.pose, [c])
+            errors.append(float(np.linalg.norm(body.part_poses(got.q)[0][hand, :2] - truth)) * motion.scale[0])
+        found[weight] = sum(e < 2.0 for e in errors)
+    assert found[0.0] <= 2 and found[1.0] >= 5
+
+
+def test_the_flow_presets_sweep_runs_on_colour_video_only(body):
+    """``TrackerOptions.flow()`` sweeps only the arms whose hands' colour can score the search: on a grey
+    frame no arm is swept; with the hands tinted skin and the rest of the body a sweater's colour the left
+    arm comes round, its hand telling by its colour, and the right arm does not (the first frame hides most
+    of its hand, which then has no colour to tell by)."""
+    motion, _, _ = _thrown_arm(body)
+    rendered = next(iter(frames(body, motion, RenderOptions())))
+    grey = cv2.cvtColor(cv2.cvtColor(rendered, cv2.COLOR_BGR2GRAY), cv2.COLOR_GRAY2BGR)
+    swept = {}
+    for name, frame in (("grey", grey), ("tinted", _tinted(body, motion, 0, grey))):
+        tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), TrackerOptions.flow())
+        tracker.step(frame)
+        chains = set()
+        for index in range(1, 11):
+            tracker._index = index
+            chains.update(tracker._swept([]))
+        swept[name] = chains
+    assert tracker._colour is not None
+    names = {p.name for p, telling in zip(body.parts, tracker._colour.telling, strict=True) if telling}
+    left = next(i for i, ch in enumerate(body.chains) if ch.name.startswith("left_shoulder"))
+    assert names == {"left_hand"} and swept["grey"] == set() and swept["tinted"] == {left}
+    assert left in tracker._sweep_chains and len(tracker._sweep_chains) == 2
