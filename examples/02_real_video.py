@@ -2,7 +2,8 @@
 
 Reads ../shared/data/video (the clips and their MediaPipe landmarks) beside this checkout, writes
 ``real_overlay.mp4`` (the body's outlines and skeleton on the frames, the landmarks as green rings) in the
-current folder, and prints the elbow and wrist error against the landmarks in shoulder widths.
+current folder, and prints the elbow and wrist error against the landmarks in shoulder widths. It tracks
+with the options of ``pintrack track --method flow``, the preset for real video.
 """
 
 import sys
@@ -12,7 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from pintrack import Body, Tracker, VideoReader
+from pintrack import Body, Tracker, TrackerOptions, VideoReader
 from pintrack.keypoint_fit import fit_keypoints
 from pintrack.keypoints import read_keypoint_map, read_keypoints
 from pintrack.metrics import shoulder_width_errors
@@ -34,7 +35,7 @@ def main(clip: str = "walk.mkv", n_frames: int | None = None) -> None:
     size = (video.width, video.height)
     fit = fit_keypoints(body, kmap, landmarks.frame(0), *size)
     print(f"initial pose from {len(fit.names)} landmarks: RMS {fit.rms_px:.2f} px")
-    tracker = Tracker(body, fit.pose)
+    tracker = Tracker(body, fit.pose, TrackerOptions.flow())  # the preset for real video (README, `--method flow`)
     idx = [landmarks.names.index(p) for p in POINTS]
     tracked, detected, shoulders = [], [], []
     with VideoWriter("real_overlay.mp4", video.fps, size) as writer:
