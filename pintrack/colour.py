@@ -10,7 +10,8 @@ that it shows the part rather than what the rest of the body's pose puts there, 
 sample's silhouettes against (:func:`pintrack.search.coverage_scores`), as it does the background
 mosaic's foreground.
 
-A grey video (every synthetic rendering) has no chroma: the model is then absent and costs nothing.
+A grey video has no chroma: the model is then absent and costs nothing. (The synthetic renderer tints
+the body's left side slightly blue and its right side red; few parts tell by so little.)
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from numpy.typing import NDArray
 
 _BINS = 32  # chroma bins a channel: 8 of Lab's 8-bit a and b levels a bin
 _SMOOTH_BINS = 1.0  # the histograms smoothed by this Gaussian [bins]: a chroma seen nearby counts too
-_MIN_CHROMA = 4.0  # below this spread of a and b [levels] the frame is taken as grey
+_MIN_CHROMA = 4.0  # below this range of a and b over the frame [levels] it is taken as grey
 _MIN_PIXELS = 20  # a part with fewer pixels in the first frame gets no map
 _ERODE_PX = 2  # the parts' masks shrunk by this: their edges mix in what lies beside them
 _BLUR_PX = 5  # each map box-blurred over this: single pixels' chroma is noisy under compression

@@ -238,10 +238,10 @@ class TrackerOptions:
             a part, beside the appearance score's [-1, 1]). Only parts whose colours the rest of the body
             does not share take part: bare hands, not sleeves the sweater's colour. A grey video has no
             colour, and this does nothing there (0: off); the synthetic renderings' parts are tinted only
-            slightly, and few of them tell. On by default in
-            ``flow()`` only, where it lets the sweep run: on the real clips the sweep alone took walk from
-            0.134 to 0.185 shoulder widths, moving its right wrist off its hand (BENCHMARKS.md, "Colour in
-            the search").
+            slightly, and few of them tell. 1 in ``flow()``, where it lets the sweep run: on the real clips
+            the sweep alone took walk from 0.134 to 0.185 shoulder widths, moving its right wrist off its
+            hand (BENCHMARKS.md, "Colour in the search"). In the default preset it did harm there (walk
+            0.288 -> 0.322).
         sweep_needs_colour: the sweep (``sweep_every``) searches only the chains with a part whose colour
             tells it from the rest of the body (a bare hand, :attr:`pintrack.colour.ColourModel.telling`),
             which ``colour_weight`` then scores (``flow()``). Without the colour the sweep did harm under
@@ -398,10 +398,9 @@ class TrackerOptions:
         wrist error went 0.298 / 0.238 / 0.134 -> 0.278 / 0.238 / 0.122 shoulder widths (book / sister /
         walk; 57.6 / 80.2 / 96.6 % -> 60.2 / 80.2 / 99.1 % of the points within 0.3), at 9.4 / 11.9 / 8.9
         fps against 11.9 / 12.0 / 10.8. Sister's first frame hides the hands, so none of its arms tells by
-        its colour and none is swept. The sweep without the colour searched
-        limbs by their grey likeness to the first frame only, which folding clothes and turning hands
-        spoil: walk went to 0.185 shoulder widths (81.8 % within 0.3). On grey video this preset is what it
-        was before the colour.
+        its colour and none is swept. The sweep without the colour searched limbs by their grey likeness
+        to the first frame only, which folding clothes and turning hands spoil: walk went to 0.185 shoulder
+        widths (81.8 % within 0.3). On grey video this preset is what it was before the colour.
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
                    recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True)
