@@ -16,7 +16,7 @@ the body's left side slightly blue and its right side red; few parts tell by so 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -33,6 +33,9 @@ _BLUR_PX = 5  # each map box-blurred over this: single pixels' chroma is noisy u
 # torso 0.00-0.16. Every part's colour scored at once let a sleeve over the background outvote the hand
 # (BENCHMARKS.md, "Colour in the search")
 _MIN_DISTINCT = 0.3
+# a generic skin chroma, for bare hands the first frame does not show: a Gaussian over the chroma bins at the
+# bin where the faces and the hands of the three real clips (../shared/data/video) all peak, (16, 17)
+_SKIN_BIN, _SKIN_SIGMA_BINS = (16.5, 17.5), 1.0
 
 
 def chroma_bins(frame: NDArray[np.uint8]) -> NDArray[np.intp] | None:
@@ -54,16 +57,20 @@ class ColourModel:
     Attributes:
         histograms: (P + 1, _BINS * _BINS) float64 per part, then for the background (the pixels no part
             covered), the share of its first-frame pixels in each chroma bin.
-        known: (P,) bool whether each part had pixels enough for its histogram.
+        known: (P,) bool whether each part has a histogram.
         distinct: (P,) float64 in [0, 1] how unlike the rest of the body's colours each part's are (one
             minus the Bhattacharyya coefficient of its histogram and the pooled one of the parts outside
             its chain; 0 for a part without a histogram). A sleeve the colour of the sweater tells nothing
             on the sweater; a bare hand does.
+        counts: (P + 1,) float64 the first-frame pixels of each histogram, the background's last.
+        chain_of: (P,) int each part's chain (-1: none).
     """
 
     histograms: NDArray[np.float64]
     known: NDArray[np.bool_]
     distinct: NDArray[np.float64]
+    counts: NDArray[np.float64]
+    chain_of: NDArray[np.intp]
 
     @classmethod
     def of(cls, frame: NDArray[np.uint8], part_id: NDArray[np.integer],
@@ -90,14 +97,29 @@ class ColourModel:
         known = counts >= _MIN_PIXELS
         if not known[-1]:
             return None
-        distinct = np.zeros(n_parts)
-        for k in np.flatnonzero(known[:-1]):
-            others = np.flatnonzero(known[:-1] & ((chain_of != chain_of[k]) | (chain_of < 0)))
-            others = others[others != k]
-            if len(others):
-                pooled = counts[others] @ hist[others] / counts[others].sum()
-                distinct[k] = 1.0 - float(np.sqrt(hist[k] * pooled).sum())
-        return cls(hist, known[:-1], np.clip(distinct, 0.0, 1.0))
+        chain_of = np.asarray(chain_of, dtype=np.intp)
+        distinct = np.array([_distinct(hist, counts, known, chain_of, k) for k in range(n_parts)])
+        return cls(hist, known[:-1], distinct, counts, chain_of)
+
+    def with_skin(self, parts: list[int], skin_coloured: list[int]) -> ColourModel:
+        """This model with a generic skin chroma for those of ``parts`` that do not tell by their own colour.
+
+        For bare hands the first frame hides (at the cuffs, out of the picture): their histograms hold
+        sleeve, or nothing. The parts ``skin_coloured`` (the face) are left out of the rest of the body
+        such a hand must differ from: where they stand the evidence is even anyway (their colour is the
+        hand's).
+        """
+        bins = np.arange(_BINS) + 0.5
+        d2 = (bins[:, None] - _SKIN_BIN[0]) ** 2 + (bins[None, :] - _SKIN_BIN[1]) ** 2
+        skin = np.exp(-d2 / (2 * _SKIN_SIGMA_BINS**2)).ravel()
+        given = [k for k in parts if self.distinct[k] < _MIN_DISTINCT]
+        hist, known, distinct = self.histograms.copy(), np.append(self.known, True), self.distinct.copy()
+        pooled = known.copy()
+        pooled[list(skin_coloured) + given] = False  # nor do the other hands given the same skin
+        for k in given:
+            hist[k], known[k] = skin / skin.sum(), True
+            distinct[k] = _distinct(hist, self.counts, pooled | (np.arange(len(known)) == k), self.chain_of, k)
+        return replace(self, histograms=hist, known=known[:-1], distinct=distinct)
 
     @property
     def telling(self) -> NDArray[np.bool_]:
@@ -121,6 +143,31 @@ class ColourModel:
         other = self.histograms[alt, bins]
         ev = (own - other) / np.maximum(own + other, 1e-6)
         return np.asarray(cv2.blur(ev.astype(np.float32), (_BLUR_PX, _BLUR_PX)), dtype=np.float32)
+
+
+def _distinct(hist: NDArray[np.float64], counts: NDArray[np.float64], known: NDArray[np.bool_],
+              chain_of: NDArray[np.intp], k: int) -> float:
+    """How unlike part ``k``'s colours are to the pooled ones of the known parts outside its chain.
+
+    One minus the Bhattacharyya coefficient of the two histograms; 0 for a part without a histogram, or
+    with no such parts.
+
+    Args:
+        hist: (P + 1, B) float64 the histograms, the background's last.
+        counts: (P + 1,) float64 their first-frame pixels.
+        known: (P + 1,) bool which may be pooled (and whether ``k`` has a histogram).
+        chain_of: (P,) int each part's chain (-1: none).
+        k: the part.
+    """
+    if not known[k]:
+        return 0.0
+    body = known[:-1] & ((chain_of != chain_of[k]) | (chain_of < 0))
+    body[k] = False
+    others = np.flatnonzero(body)
+    if not len(others) or counts[others].sum() <= 0:
+        return 0.0
+    pooled = counts[others] @ hist[others] / counts[others].sum()
+    return float(np.clip(1.0 - np.sqrt(hist[k] * pooled).sum(), 0.0, 1.0))
 
 
 def _histogram(bins: NDArray[np.intp]) -> NDArray[np.float64]:

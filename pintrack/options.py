@@ -248,6 +248,21 @@ class TrackerOptions:
             ``flow()``: on the real clip walk (above), and on the 52 held-out synthetic renderings, whose
             parts are only slightly tinted (mean worst frame 13.81 -> 15.76 px, renderings meeting the
             core issue's bars 19 -> 12; BENCHMARKS.md, "Colour in the search").
+        colour_skin: a hand (a part ``sweep_parts`` names) whose first-frame colours do not tell it from the
+            rest of the body is given a generic skin colour instead (:meth:`pintrack.colour.ColourModel.with_skin`;
+            the part named ``head`` left out of what it must differ from): for bare hands the first frame
+            hides. This assumes bare hands. On ``flow()``; see ``colour_judge``.
+        colour_judge: in the restart after a sweep, a swept chain takes the angles of the solution whose
+            telling parts' colour score (the search's) leads the photometric choice's by more than this,
+            provided its elbow (the joint after the chain's first part) lies within ``_JUDGE_ELBOW`` of the
+            frame's width of the photometric choice's (0: off; 0.5 in ``flow()``). The sweep's picks on
+            sister's lost left arm had elbow and wrist right while costing 1.3-2.6 times the tracked arm
+            photometrically, so the photometric judge kept the tracked arm; on book the wrong picks, the
+            wrist right by an elbow moved off its own, led by colour as much, and the elbow test is what
+            tells them. With ``colour_skin`` on the real clips the mean error went 0.278 / 0.238 / 0.122 ->
+            0.278 / 0.110 / 0.134 shoulder widths, and 60.2 / 80.2 / 99.1 -> 60.2 / 93.6 / 98.6 % within
+            0.3; sister's figures held for leads 0.3-0.7 and elbow tolerances 0.01-0.02 (BENCHMARKS.md,
+            "Colour in the search").
         keyframe_like_template: the first-frame model's pixels count only where a fresh template would take
             them at the last pose, facing the camera and inside their part's silhouette, at the lesser of
             their facing then and now (:meth:`Tracker._visible`); off (the default): wherever the z-buffer
@@ -331,6 +346,8 @@ class TrackerOptions:
     foreground_weight: float = 20.0
     colour_weight: float = 0.0
     sweep_needs_colour: bool = False
+    colour_skin: bool = False
+    colour_judge: float = 0.0
     keyframe_like_template: bool = False
     visibility_ahead: bool = False
     blas_threads: int = 1
@@ -397,13 +414,17 @@ class TrackerOptions:
         that colour in its score (``colour_weight``, ``sweep_needs_colour``): on those clips the elbow and
         wrist error went 0.298 / 0.238 / 0.134 -> 0.278 / 0.238 / 0.122 shoulder widths (book / sister /
         walk; 57.6 / 80.2 / 96.6 % -> 60.2 / 80.2 / 99.1 % of the points within 0.3), at 9.4 / 11.9 / 8.9
-        fps against 11.9 / 12.0 / 10.8. Sister's first frame hides the hands, so none of its arms tells by
-        its colour and none is swept. The sweep without the colour searched limbs by their grey likeness
-        to the first frame only, which folding clothes and turning hands spoil: walk went to 0.185 shoulder
-        widths (81.8 % within 0.3). On grey video this preset is what it was before the colour.
+        fps against 11.9 / 12.0 / 10.8. Sister's first frame hides the hands, so none of its arms told by
+        its colour and none was swept; with a generic skin colour for such hands (``colour_skin``) and the
+        colour judging the restart after a sweep (``colour_judge``) the clips went to 0.278 / 0.110 / 0.134
+        (60.2 / 93.6 / 98.6 %): sister's lost arm is found. The sweep without the colour searched limbs by
+        their grey likeness to the first frame only, which folding clothes and turning hands spoil: walk
+        went to 0.185 shoulder widths (81.8 % within 0.3). On grey video this preset is what it was before
+        the colour.
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
-                   recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True)
+                   recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True, colour_skin=True,
+                   colour_judge=0.5)
 
     @classmethod
     def fast(cls) -> TrackerOptions:
@@ -433,7 +454,8 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
     "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0), "sweep_every": (0, np.inf),
     "search_coverage": (0.0, np.inf), "restart_coverage": (0.0, 2.0), "blas_threads": (0, np.inf),
-    "foreground_weight": (0.0, np.inf), "colour_weight": (0.0, np.inf), "seed": (0, np.inf),
+    "foreground_weight": (0.0, np.inf), "colour_weight": (0.0, np.inf), "colour_judge": (0.0, 2.0),
+    "seed": (0, np.inf),
 }
 # the option sets `pintrack track --method` names, for the command line and the benchmark alike
 PRESETS = {"pintrack": TrackerOptions, "fast": TrackerOptions.fast, "flow": TrackerOptions.flow,

@@ -92,6 +92,7 @@ _SHARE_HELD, _SHARE_LOST = 0.2, 0.5
 # no gradient: the term steers a part back onto the performer it has begun to slide off, it does not find it
 _OUTSIDE_SCALE_PX, _OUTSIDE_CAP_PX = 3.0, 12.0
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
+_JUDGE_ELBOW = 0.015  # colour_judge's elbow tolerance, a share of the frame's width (10 px at 640)
 # the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
 # the tracker, whose solve refines what the search finds, 60 / 60 / 4 did as well as 100 / all / 6 at a
 # fifth of the cost (BENCHMARKS.md); on its own the larger budget finds a swung arm more often
@@ -429,7 +430,8 @@ class Tracker:
         starts = [] if recalled is None else [recalled]
         # a sweep's search of a chain that was not lost does not put off the search of it once lost
         due = [c for c in lost_chains if self._index - self._lost_search_frame[c] >= opts.search_every]
-        due += self._swept(lost_chains)
+        swept = self._swept(lost_chains)
+        due += swept
         if opts.search and due and self._keys is not None:
             for c in due:
                 self._search_frame[c] = self._index
@@ -442,7 +444,7 @@ class Tracker:
                 judged = self._judged(tpls, lost_chains)
                 if self._mosaic is not None and opts.restart_coverage < 2.0:
                     covered = lost_chains
-            pose, stats = self._restart(pyr, judged, (pose, stats), starts, covered)
+            pose, stats = self._restart(pyr, judged, (pose, stats), starts, covered, swept)
             confidence, parts = self._confidence()
         if opts.lighting and opts.photometric:
             self._light = self._fit_light(pyr[0], tpls[0], pose)
@@ -483,7 +485,8 @@ class Tracker:
         return [replace(t, weight=t.weight * ~((t.source == 0) & np.isin(t.part, slipped))) for t in tpls]
 
     def _restart(self, pyr: list[Level], tpls: list[_Template], solved: tuple[Pose, _Stats],
-                 starts: list[Pose], covered: list[int] | None = None) -> tuple[Pose, _Stats]:
+                 starts: list[Pose], covered: list[int] | None = None,
+                 swept: list[int] | None = None) -> tuple[Pose, _Stats]:
         """The best of ``solved``, the solves from ``starts`` and a pose assembled from their best chains.
 
         Every solution is costed at full resolution with one set of residual scales (the first
@@ -499,6 +502,11 @@ class Tracker:
         also allows the rest of the body 1 % more cost than the base's (``_COVERED_TOLERANCE``). Where no
         solution leads by that much, the photometric cost judges the chain as it does the others.
 
+        Each chain of ``swept`` with parts of telling colour, with ``TrackerOptions.colour_judge``, is judged
+        next by their colour (:meth:`_chain_colour`): the solution whose colour score leads the chosen one's
+        by more than that option gives its angles, if its elbow is within ``_JUDGE_ELBOW`` of the frame's
+        width of the chosen one's; its parts are then left out of the acceptance, as above.
+
         Why the chains: the solutions of a restart usually differ in one limb, and the whole body's cost,
         summed over every pixel, judged between them no better than chance on some clips; the assembled pose
         keeps each limb where its own pixels agree best (``TrackerOptions.restart_chains``). Why the
@@ -507,6 +515,7 @@ class Tracker:
         sigmas: list[float] = []
         found = [solved] + [self._solve(pyr, tpls, start) for start in starts]
         covers = self._chain_coverage(pyr[0], [f[0] for f in found], covered or [])
+        colours = self._chain_colour([f[0] for f in found], swept or []) if self.options.colour_judge > 0 else {}
         evals = [self._evaluate(pyr[0], 0, f[0], tpls[0], sigmas) for f in found]
         costs = [ev.cost for ev in evals]
         base = int(np.argmin(costs))
@@ -521,6 +530,13 @@ class Tracker:
                 order = np.argsort(-covers[c])
                 if covers[c][order[0]] - covers[c][order[1]] > self.options.restart_coverage:
                     k = int(order[0])
+                    judged[idx] = False
+            if c in colours:
+                score, elbows = colours[c]
+                best = int(np.argmax(score))
+                near = np.linalg.norm(elbows[best] - elbows[k]) <= _JUDGE_ELBOW * pyr[0].shape[1]
+                if best != k and score[best] - score[k] > self.options.colour_judge and near:
+                    k = best
                     judged[idx] = False
             if k != base and (by[k] < by[base] or not judged[idx[0]]):
                 q[list(chain.q_index)] = found[k][0].q[list(chain.q_index)]
@@ -560,6 +576,38 @@ class Tracker:
                 coverage = Coverage(shapes[c], self._unclaimed(foreground, pose.q, chain.parts, cam), 1.0)
                 scores[i] = coverage_scores(kin, coverage, parent, pose.q[list(chain.q_index)][None], cam)[0]
             out[c] = scores
+        return out
+
+    def _chain_colour(self, poses: list[Pose],
+                      chains: list[int]) -> dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+        """Each of ``chains``' colour score and elbow at each of ``poses``, for ``colour_judge``.
+
+        Returns:
+            chain index -> ((len(poses),) float64 the search's colour score of its telling parts
+            (:meth:`_colour_coverage`), (len(poses), 2) float64 the image position of its elbow, the joint
+            after the one carrying its first part [px]); only chains with telling parts, and none without
+            the colour model or with fewer than two poses.
+        """
+        if self._colour is None or len(poses) < 2:
+            return {}
+        kins, shapes = self._chain_geometry()
+        out: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+        for c in chains:
+            kin, idx = kins[c], list(self.body.chains[c].q_index)
+            elbow = int(kin.joints[min(int(shapes[c].joint.min()) + 1, len(kin.joints) - 1)])
+            scores, elbows = np.zeros(len(poses)), np.zeros((len(poses), 2))
+            for i, pose in enumerate(poses):
+                cam = self._camera(0, pose)
+                terms = self._colour_coverage(c, shapes[c], pose.q, cam)
+                if not terms:
+                    break
+                pin.forwardKinematics(self.body.model, self._data, pose.q)
+                parent = self._data.oMi[kin.parent].homogeneous
+                elbows[i] = cam.project(self._data.oMi[elbow].translation[None])[0]
+                for cov in terms:
+                    scores[i] += cov.weight * coverage_scores(kin, cov, parent, pose.q[idx][None], cam)[0]
+            else:
+                out[c] = (scores, elbows)
         return out
 
     def _frame_foreground(self, img: Level) -> NDArray[np.float32] | None:
@@ -695,7 +743,14 @@ class Tracker:
         chain_of = np.full(len(self.body.parts), -1, dtype=np.intp)
         for c, chain in enumerate(self.body.chains):
             chain_of[list(chain.parts)] = c
-        return ColourModel.of(np.asarray(frame, dtype=np.uint8), ras.part_id, chain_of)
+        model = ColourModel.of(np.asarray(frame, dtype=np.uint8), ras.part_id, chain_of)
+        if model is not None and self.options.colour_skin:
+            marks = self.options.sweep_parts
+            marks = (marks,) if isinstance(marks, str) else marks
+            names = [p.name for p in self.body.parts]
+            hands = [k for k, n in enumerate(names) if any(m in n for m in marks)]
+            model = model.with_skin(hands, [k for k, n in enumerate(names) if n == "head"])
+        return model
 
     def _colour_coverage(self, c: int, shapes: ChainShapes, q: NDArray[np.float64],
                          cam: Camera) -> tuple[Coverage, ...]:

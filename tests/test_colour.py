@@ -1,5 +1,8 @@
+from dataclasses import replace
+
 import cv2
 import numpy as np
+import pinocchio as pin
 
 from pintrack.body import Body
 from pintrack.camera import Camera
@@ -113,8 +116,14 @@ def test_a_hand_swung_beyond_the_solves_reach_on_plain_clothes_is_found_by_its_c
     assert found[0.0] <= 2 and found[1.0] >= 5
 
 
+def _flow_own_colours() -> TrackerOptions:
+    """``TrackerOptions.flow()`` with the parts' own first-frame colours only (no generic skin)."""
+    return replace(TrackerOptions.flow(), colour_skin=False)
+
+
 def test_the_flow_presets_sweep_runs_on_colour_video_only(body):
-    """``TrackerOptions.flow()`` sweeps only the arms whose hands' colour can score the search: on a grey
+    """``TrackerOptions.flow()`` sweeps only the arms whose hands' colour can score the search (here without
+    the generic skin colour, which would give the right hand one too): on a grey
     frame no arm is swept; with the hands tinted skin and the rest of the body a sweater's colour the left
     arm comes round, its hand telling by its colour, and the right arm does not (the first frame hides most
     of its hand, which then has no colour to tell by)."""
@@ -123,7 +132,7 @@ def test_the_flow_presets_sweep_runs_on_colour_video_only(body):
     grey = cv2.cvtColor(cv2.cvtColor(rendered, cv2.COLOR_BGR2GRAY), cv2.COLOR_GRAY2BGR)
     swept = {}
     for name, frame in (("grey", grey), ("tinted", _tinted(body, motion, 0, grey))):
-        tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), TrackerOptions.flow())
+        tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), _flow_own_colours())
         tracker.step(frame)
         chains = set()
         for index in range(1, 11):
@@ -135,3 +144,56 @@ def test_the_flow_presets_sweep_runs_on_colour_video_only(body):
     left = next(i for i, ch in enumerate(body.chains) if ch.name.startswith("left_shoulder"))
     assert names == {"left_hand"} and swept["grey"] == set() and swept["tinted"] == {left}
     assert left in tracker._sweep_chains and len(tracker._sweep_chains) == 2
+
+
+def test_a_hand_the_first_frame_hides_can_take_a_generic_skin_colour():
+    """With the hand out of the picture it has no colour of its own, and tells nothing; given the generic
+    skin chroma it tells from the sweater, the face (skin too) left out of what it must differ from; a
+    part that tells by its own colour keeps it."""
+    frame, part = _scene((-50, -50))
+    model = ColourModel.of(frame, part, _CHAIN_OF)
+    assert model is not None and not model.known[_HAND] and not model.telling[_HAND]
+    skin = model.with_skin([_HAND], [_HEAD])
+    assert skin.known[_HAND] and skin.telling[_HAND]
+    assert np.array_equal(skin.histograms[_TORSO], model.histograms[_TORSO])
+    shown = ColourModel.of(*_scene((110, 100)), _CHAIN_OF)
+    assert shown is not None and shown.telling[_HAND]
+    assert np.array_equal(shown.with_skin([_HAND], [_HEAD]).histograms[_HAND], shown.histograms[_HAND])
+
+
+def test_the_colour_judge_sees_each_chains_colour_score_and_elbow(body):
+    """``Tracker._chain_colour`` gives, for an arm with a telling hand, the search's colour score at each
+    pose and the image position of the elbow; none for an arm whose hand does not tell, or without the
+    colour model."""
+    motion, _, _ = _thrown_arm(body)
+    grey = next(iter(frames(body, motion, RenderOptions())))
+    tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), _flow_own_colours())
+    tracker.step(_tinted(body, motion, 0, grey))
+    tracker._index, tracker._frame = 1, _tinted(body, motion, 1, grey)
+    poses = [Pose(q, float(motion.scale[0])) for q in motion.q]
+    left, right = (next(i for i, ch in enumerate(body.chains) if ch.name.startswith(f"{s}_shoulder"))
+                   for s in ("left", "right"))
+    got = tracker._chain_colour(poses, [left, right])
+    assert set(got) == {left}
+    score, elbows = got[left]
+    assert score[1] > score[0] + 0.3  # frame 1's hand is where the thrown pose puts it
+    cam = tracker._camera(0, poses[1])
+    data = body.model.createData()
+    pin.forwardKinematics(body.model, data, motion.q[1])
+    elbow = next(j for j in range(body.model.njoints) if body.model.names[j] == "left_elbow_flexion")
+    assert np.allclose(elbows[1], cam.project(data.oMi[elbow].translation[None])[0])
+    assert Tracker(body, poses[0])._chain_colour(poses, [left]) == {}
+
+
+def test_the_flow_preset_gives_the_hand_the_first_frame_hides_the_skin_colour(body):
+    """On the tinted rendering the first frame hides most of the right hand: under ``flow()`` it takes the
+    generic skin colour and tells, as the shown left hand does by its own."""
+    motion, _, _ = _thrown_arm(body)
+    frame = _tinted(body, motion, 0, next(iter(frames(body, motion, RenderOptions()))))
+    told = {}
+    for name, options in (("own", _flow_own_colours()), ("skin", TrackerOptions.flow())):
+        tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])), options)
+        tracker.step(frame)
+        assert tracker._colour is not None
+        told[name] = {p.name for p, t in zip(body.parts, tracker._colour.telling, strict=True) if t}
+    assert told["own"] == {"left_hand"} and told["skin"] == {"left_hand", "right_hand"}

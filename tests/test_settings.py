@@ -32,6 +32,6 @@ def test_an_unreadable_value_is_refused_naming_it(spec, message):
 
 
 def test_an_unknown_option_is_refused_with_the_valid_ones():
-    valid = r"\[blas_threads, coarsest_width, colour_weight, damping, .*recall,"
+    valid = r"\[blas_threads, coarsest_width, colour_judge, colour_skin, colour_weight, damping, .*recall,"
     with pytest.raises(NameNotFoundError, match=r"tracker option 'recal' not in " + valid):
         parse_settings(["recal=true"])
