@@ -325,8 +325,9 @@ class Tracker:
         self._search_frame = [-(10**9)] * len(body.chains)  # the frame each chain was last searched in
         self._lost_search_frame = [-(10**9)] * len(body.chains)  # ... and last searched in as lost
         marks = (self.options.sweep_parts,) if isinstance(self.options.sweep_parts, str) else self.options.sweep_parts
-        self._sweep_chains = [c for c, chain in enumerate(body.chains)
-                              if any(m.lower() in body.parts[k].name.lower() for k in chain.parts for m in marks)]
+        # the parts sweep_parts names (the hands), and the chains carrying them
+        self._sweep_parts = [k for k, p in enumerate(body.parts) if any(m.lower() in p.name.lower() for m in marks)]
+        self._sweep_chains = [c for c, chain in enumerate(body.chains) if set(chain.parts) & set(self._sweep_parts)]
         if self.options.sweep_every and not self._sweep_chains and tuple(marks) != DEFAULT_SWEEP_PARTS:
             raise NameNotFoundError("sweep part", ", ".join(marks), [body.parts[k].name for c in body.chains
                                                                      for k in c.parts])
@@ -736,20 +737,13 @@ class Tracker:
 
     def _colour_model(self, frame: NDArray[np.generic]) -> ColourModel | None:
         """The first frame's :class:`pintrack.colour.ColourModel` at the initial pose (None for a grey video)."""
-        h, w = frame.shape[:2]
-        cam = Camera(w, h, self.pose.scale_px_per_m)
-        centres, rots = self.body.part_poses(self.pose.q, self._data)
-        ras = rasterize(cam, centres, rots, np.array([p.semi_axes for p in self.body.parts]))
+        ras = self._raster(0, self.pose)
         chain_of = np.full(len(self.body.parts), -1, dtype=np.intp)
         for c, chain in enumerate(self.body.chains):
             chain_of[list(chain.parts)] = c
         model = ColourModel.of(np.asarray(frame, dtype=np.uint8), ras.part_id, chain_of)
         if model is not None and self.options.colour_skin:
-            marks = self.options.sweep_parts
-            marks = (marks,) if isinstance(marks, str) else marks
-            names = [p.name for p in self.body.parts]
-            hands = [k for k, n in enumerate(names) if any(m in n for m in marks)]
-            model = model.with_skin(hands, [k for k, n in enumerate(names) if n == "head"])
+            model = model.with_skin(self._sweep_parts, [k for k, p in enumerate(self.body.parts) if p.name == "head"])
         return model
 
     def _colour_coverage(self, c: int, shapes: ChainShapes, q: NDArray[np.float64],
