@@ -254,8 +254,9 @@ class TrackerOptions:
             hides. This assumes bare hands. On ``flow()``; see ``colour_judge``.
         colour_judge: in the restart after a sweep, a swept chain takes the angles of the solution whose
             telling parts' colour score (the search's) leads the photometric choice's by more than this,
-            provided its elbow (the joint after the chain's first part) lies within ``_JUDGE_ELBOW`` of the
-            frame's width of the photometric choice's (0: off; 0.5 in ``flow()``). The sweep's picks on
+            the best such score of the solutions whose elbow (the joint after the chain's first part) lies
+            within ``_JUDGE_ELBOW`` of the frame's width of the photometric choice's (0: off; 0.5 in
+            ``flow()``). The sweep's picks on
             sister's lost left arm had elbow and wrist right while costing 1.3-2.6 times the tracked arm
             photometrically, so the photometric judge kept the tracked arm; on book the wrong picks, the
             wrist right by an elbow moved off its own, led by colour as much, and the elbow test is what
@@ -263,6 +264,13 @@ class TrackerOptions:
             0.278 / 0.110 / 0.134 shoulder widths, and 60.2 / 80.2 / 99.1 -> 60.2 / 93.6 / 98.6 % within
             0.3; sister's figures held for leads 0.3-0.7 and elbow tolerances 0.01-0.02 (BENCHMARKS.md,
             "Colour in the search").
+        sweep_from_elbow: the sweep (``sweep_every``) also searches each swept chain with a part of telling
+            colour from its elbow: the joints that move the elbow held (the shoulder's flexion and
+            abduction), the upper arm's roll searched with the forearm and the hand
+            (:func:`pintrack.search.elbow_held`), the colour in the score. Its pick is one more start of the
+            restart, where ``colour_judge`` can take it: it keeps the elbow, as the whole arm's search's
+            picks did not on book, where the hands rise to the chin over an untextured sleeve and the elbows
+            stay by the sides. Off by default; on in ``flow()``.
         keyframe_like_template: the first-frame model's pixels count only where a fresh template would take
             them at the last pose, facing the camera and inside their part's silhouette, at the lesser of
             their facing then and now (:meth:`Tracker._visible`); off (the default): wherever the z-buffer
@@ -348,6 +356,7 @@ class TrackerOptions:
     sweep_needs_colour: bool = False
     colour_skin: bool = False
     colour_judge: float = 0.0
+    sweep_from_elbow: bool = False
     keyframe_like_template: bool = False
     visibility_ahead: bool = False
     blas_threads: int = 1
@@ -419,12 +428,15 @@ class TrackerOptions:
         colour judging the restart after a sweep (``colour_judge``) the clips went to 0.278 / 0.110 / 0.134
         (60.2 / 93.6 / 98.6 %): sister's lost arm is found. The sweep without the colour searched limbs by
         their grey likeness to the first frame only, which folding clothes and turning hands spoil: walk
-        went to 0.185 shoulder widths (81.8 % within 0.3). On grey video this preset is what it was before
-        the colour.
+        went to 0.185 shoulder widths (81.8 % within 0.3). With the search from the elbow as well
+        (``sweep_from_elbow``) book's hands, risen to the chin, are found: 0.278 / 0.110 / 0.134 -> 0.102 /
+        0.162 / 0.125 (97.5 / 93.6 / 98.3 %), and every clip within issue 4's bars on six seeds of the
+        searches (BENCHMARKS.md, "The search from the elbow"). On grey video this preset is what it was
+        before the colour.
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
                    recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True, colour_skin=True,
-                   colour_judge=0.5)
+                   colour_judge=0.5, sweep_from_elbow=True)
 
     @classmethod
     def fast(cls) -> TrackerOptions:

@@ -271,6 +271,34 @@ def coverage_scores(kin: ChainKinematics, coverage: Coverage, parent: NDArray[np
     return np.asarray(covered / max(float(largest.sum()), 1e-9), dtype=np.float64)
 
 
+def elbow_held(kin: ChainKinematics, carriers: NDArray[np.intp], parent: NDArray[np.float64],
+               angles: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """The joints that move a chain's elbow at ``angles``: those the search from the elbow holds.
+
+    The elbow is the joint after the one carrying the chain's first part (the upper arm). Of the joints up to
+    that one, those whose axis passes through the elbow only roll the upper arm about it (the shoulder's
+    rotation, in the default body): they are left free.
+
+    Args:
+        kin: the chain's kinematics.
+        carriers: (S,) int sorted indices of the chain's joints carrying its parts (one a search stage).
+        parent: (4, 4) float64 camera-frame placement of the joint the chain hangs from [m].
+        angles: (J,) float64 the chain's angles [rad].
+
+    Returns:
+        (J,) bool True for the joints to hold; none for a chain of one stage.
+    """
+    held = np.zeros(len(kin.joints), dtype=bool)
+    if len(carriers) < 2:
+        return held
+    frames = kin.frames(parent, np.asarray(angles, dtype=np.float64)[None])[0]
+    elbow = frames[int(carriers[0]) + 1, :3, 3]
+    for j in range(int(carriers[0]) + 1):
+        axis = frames[j, :3, :3] @ kin.axes[j]
+        held[j] = np.linalg.norm(np.cross(axis, elbow - frames[j, :3, 3])) > 1e-6
+    return held
+
+
 def _subset(model: PartModel, keep: NDArray[np.bool_]) -> PartModel:
     """The points ``keep`` (N,) of ``model``, their parts renumbered 0..K-1."""
     part = model.part[keep]
@@ -294,7 +322,8 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
                   light: NDArray[np.float64], rng: np.random.Generator, samples: int = 100,
                   rounds: tuple[float, ...] = (0.5, 0.2, 0.08), keep: int = 6,
                   coverage: Coverage | None = None,
-                  colour: tuple[Coverage, ...] = ()) -> tuple[NDArray[np.float64], float]:
+                  colour: tuple[Coverage, ...] = (), held: NDArray[np.bool_] | None = None,
+                  first_stage: int = 0) -> tuple[NDArray[np.float64], float]:
     """The chain's angles whose parts' appearance best fits the frame, searched part by part, coarse to fine.
 
     A chain's parts hang from it one after another (upper arm, forearm, hand), and a part's place depends
@@ -325,6 +354,10 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
         colour: each sample's score adds each of these :func:`coverage_scores` times its weight, at every
             stage (one a part, of its colour's evidence, :mod:`pintrack.colour`): a hand's colour says where
             the forearm carrying it goes before the hand's own stage.
+        held: (J,) bool joints kept exactly at the first centre's angles (None: none).
+        first_stage: the stages before this one are not scored: their joints not ``held`` are searched
+            widely at this one (an arm's search from its elbow: the upper arm's swing held, its roll
+            searched with the elbow's bend, at the forearm's stage).
 
     Returns:
         (J,) float64 the best angles [rad] and their score over all the chain's parts.
@@ -332,11 +365,19 @@ def search_angles(kin: ChainKinematics, model: PartModel, parent: NDArray[np.flo
     lo, hi = kin.lower, kin.upper
     n = len(lo)
     pool = np.asarray(centres, dtype=np.float64).reshape(-1, n)
+    fixed = np.zeros(n, dtype=bool) if held is None else np.asarray(held, dtype=bool)
+    if fixed.any():
+        lo, hi = np.where(fixed, pool[0], lo), np.where(fixed, pool[0], hi)
+        pool = np.clip(pool, lo, hi)
     first = 0
-    for carrier in np.unique(model.joint):
+    stages = np.unique(model.joint)
+    for stage, carrier in enumerate(stages):
+        if stage < min(first_stage, len(stages) - 1):
+            continue
         sub = _subset(model, model.joint <= carrier)
         new = np.zeros(n, dtype=bool)
         new[first:carrier + 1] = True
+        new &= ~fixed
         def score(angles: NDArray[np.float64], sub: PartModel = sub, upto: int = int(carrier)) -> NDArray[np.float64]:
             out = appearance_scores(kin, sub, parent, angles, img, cam, min_facing, light)
             if coverage is not None and coverage.weight:

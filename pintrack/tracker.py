@@ -41,6 +41,7 @@ from pintrack.search import (
     Coverage,
     PartModel,
     coverage_scores,
+    elbow_held,
     search_angles,
     seen_share,
 )
@@ -433,12 +434,15 @@ class Tracker:
         due = [c for c in lost_chains if self._index - self._lost_search_frame[c] >= opts.search_every]
         swept = self._swept(lost_chains)
         due += swept
+        anchored = [c for c in swept if self._tells(c)] if opts.sweep_from_elbow else []
         if opts.search and due and self._keys is not None:
             for c in due:
                 self._search_frame[c] = self._index
                 if c in lost_chains:
                     self._lost_search_frame[c] = self._index
             starts.append(self._searched(pyr[0], pose, due))
+            if anchored:
+                starts.append(self._searched(pyr[0], pose, anchored, from_elbow=True))
         if starts:
             judged, covered = tpls, []
             if opts.search and lost_chains:
@@ -504,9 +508,11 @@ class Tracker:
         solution leads by that much, the photometric cost judges the chain as it does the others.
 
         Each chain of ``swept`` with parts of telling colour, with ``TrackerOptions.colour_judge``, is judged
-        next by their colour (:meth:`_chain_colour`): the solution whose colour score leads the chosen one's
-        by more than that option gives its angles, if its elbow is within ``_JUDGE_ELBOW`` of the frame's
-        width of the chosen one's; its parts are then left out of the acceptance, as above.
+        next by their colour (:meth:`_chain_colour`): of the solutions whose elbow is within ``_JUDGE_ELBOW``
+        of the frame's width of the chosen one's, the one of best colour score gives its angles if that leads
+        the chosen one's by more than that option; its parts are then left out of the acceptance, as above.
+        (Taking the best colour of all and then testing its elbow turned down a pick from the elbow, whenever
+        the whole arm's search's pick, its elbow moved, scored better still.)
 
         Why the chains: the solutions of a restart usually differ in one limb, and the whole body's cost,
         summed over every pixel, judged between them no better than chance on some clips; the assembled pose
@@ -534,9 +540,10 @@ class Tracker:
                     judged[idx] = False
             if c in colours:
                 score, elbows = colours[c]
-                best = int(np.argmax(score))
-                near = np.linalg.norm(elbows[best] - elbows[k]) <= _JUDGE_ELBOW * pyr[0].shape[1]
-                if best != k and score[best] - score[k] > self.options.colour_judge and near:
+                # the best colour of the solutions that keep the chosen one's elbow
+                near = np.linalg.norm(elbows - elbows[k], axis=1) <= _JUDGE_ELBOW * pyr[0].shape[1]
+                best = int(np.argmax(np.where(near, score, -np.inf)))
+                if best != k and score[best] - score[k] > self.options.colour_judge:
                     k = best
                     judged[idx] = False
             if k != base and (by[k] < by[base] or not judged[idx[0]]):
@@ -684,22 +691,24 @@ class Tracker:
         every, chains = self.options.sweep_every, self._sweep_chains
         if not (every and self.options.search) or lost_chains:
             return []
-        eligible = set(chains)
-        if self.options.sweep_needs_colour:
-            telling = self._colour.telling if self._colour is not None else np.zeros(len(self.body.parts), bool)
-            eligible = {c for c in chains if telling[list(self.body.chains[c].parts)].any()}
+        eligible = {c for c in chains if self._tells(c)} if self.options.sweep_needs_colour else set(chains)
         return [c for i, c in enumerate(chains)
                 if c in eligible and (self._index + i * every // len(chains)) % every == 0
                 and self._index - self._search_frame[c] >= self.options.search_every]
 
-    def _searched(self, img: Level, pose: Pose, chains: list[int]) -> Pose:
+    def _tells(self, c: int) -> bool:
+        """Whether chain ``c`` has a part of telling colour (:attr:`pintrack.colour.ColourModel.telling`)."""
+        return self._colour is not None and bool(self._colour.telling[list(self.body.chains[c].parts)].any())
+
+    def _searched(self, img: Level, pose: Pose, chains: list[int], from_elbow: bool = False) -> Pose:
         """``pose`` with each of ``chains`` put where its first-frame appearance fits ``img`` (full resolution) best.
 
         Searched about the chain's angles at ``pose`` and its remembered ones (see :func:`search_angles`),
         one chain after another, each with the ones before it already moved. A chain that shows less than
         ``search_min_seen`` of its model at ``pose`` is left where it is (see that option). With the
         background mosaic kept, each sample also scores the foreground it covers that the rest of the body
-        leaves unclaimed (``search_coverage``).
+        leaves unclaimed (``search_coverage``). ``from_elbow``: each chain is searched from its elbow instead
+        (``TrackerOptions.sweep_from_elbow``), with its own draws.
         """
         body = self.body
         kins, shapes = self._chain_geometry()
@@ -730,9 +739,14 @@ class Tracker:
             # (seed 0 draws as the searches did before the seed was an option)
             seed = self.options.seed
             rng = np.random.default_rng([self._index, c, seed] if seed else [self._index, c])
+            held, first = None, 0
+            if from_elbow:
+                held, first = elbow_held(kin, np.unique(shapes[c].joint), parent, q[idx]), 1
+                rng = np.random.default_rng([self._index, c, seed, 1])
             q[idx], _ = search_angles(kin, model, parent, centres, img, cam, self.options.min_facing,
                                       self._light, rng, samples=_SEARCH_SAMPLES, keep=_SEARCH_KEEP,
-                                      coverage=coverage, colour=self._colour_coverage(c, shapes[c], q, cam))
+                                      coverage=coverage, colour=self._colour_coverage(c, shapes[c], q, cam),
+                                      held=held, first_stage=first)
         return Pose(q, pose.scale_px_per_m)
 
     def _colour_model(self, frame: NDArray[np.generic]) -> ColourModel | None:

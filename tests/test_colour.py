@@ -11,7 +11,7 @@ from pintrack.image import pyramid
 from pintrack.options import TrackerOptions
 from pintrack.pose import Pose
 from pintrack.raster import rasterize
-from pintrack.synth.motion import Motion
+from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
 from pintrack.tracker import Tracker
@@ -114,6 +114,45 @@ def test_a_hand_swung_beyond_the_solves_reach_on_plain_clothes_is_found_by_its_c
             errors.append(float(np.linalg.norm(body.part_poses(got.q)[0][hand, :2] - truth)) * motion.scale[0])
         found[weight] = sum(e < 2.0 for e in errors)
     assert found[0.0] <= 2 and found[1.0] >= 5
+
+
+def test_a_forearm_brought_across_is_found_from_the_elbow_that_stays(body):
+    """The left upper arm rolled in and the elbow bent between two frames, its elbow where it was (the hand
+    moves some 25 px over untextured, tinted parts): the search from the elbow keeps the elbow exactly and
+    finds the hand within 2.5 px on every seeded search; the whole arm's search finds the hand too but moves
+    the elbow more than 2 px off on most, which is what ``colour_judge``'s elbow test turns down."""
+    m = taichi_motion(body, 1)
+    c = next(i for i, ch in enumerate(body.chains) if ch.name.startswith("left_shoulder"))
+    idx = list(body.chains[c].q_index)
+    q1 = m.q[0].copy()
+    q1[idx[2]] += 0.9  # the shoulder's rotation, about the upper arm's own axis
+    q1[idx[3]] += 0.8  # the elbow's bend
+    motion = Motion(q=np.stack([m.q[0], body.clip(q1)]), scale=np.repeat(m.scale[:1], 2), fps=30, name="across")
+    grey = list(frames(body, motion, RenderOptions(texture_contrast=0.0, background_speed_px=0.0)))
+    video = [_tinted(body, motion, k, g) for k, g in enumerate(grey)]
+    scale = float(motion.scale[0])
+    hand = next(k for k, p in enumerate(body.parts) if p.name == "left_hand")
+    elbow = body.model.getJointId("left_elbow_flexion")
+    data = body.model.createData()
+
+    def elbow_px(q: np.ndarray) -> np.ndarray:
+        pin.forwardKinematics(body.model, data, q)
+        return data.oMi[elbow].translation[:2] * scale
+
+    truth_hand = body.part_poses(motion.q[1])[0][hand, :2] * scale
+    assert np.linalg.norm(body.part_poses(motion.q[0])[0][hand, :2] * scale - truth_hand) > 20.0
+    hand_off, elbow_off = {}, {}
+    for from_elbow in (True, False):
+        hand_off[from_elbow], elbow_off[from_elbow] = [], []
+        for seed in range(6):
+            tracker = Tracker(body, Pose(motion.q[0], scale), TrackerOptions(colour_weight=1.0, seed=seed))
+            tracker.step(video[0])
+            tracker._index, tracker._frame = 1, video[1]
+            got = tracker._searched(pyramid(video[1], 1)[0], tracker.pose, [c], from_elbow=from_elbow).q
+            hand_off[from_elbow].append(np.linalg.norm(body.part_poses(got)[0][hand, :2] * scale - truth_hand))
+            elbow_off[from_elbow].append(np.linalg.norm(elbow_px(got) - elbow_px(motion.q[1])))
+    assert max(elbow_off[True]) < 1e-6 and max(hand_off[True]) < 2.5
+    assert min(hand_off[False]) < 2.5 and sum(e > 2.0 for e in elbow_off[False]) >= 4
 
 
 def _flow_own_colours() -> TrackerOptions:

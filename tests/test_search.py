@@ -6,7 +6,7 @@ from pintrack.image import pyramid
 from pintrack.options import TrackerOptions
 from pintrack.pose import Pose, matrix_to_quat_xyzw, quat_xyzw_to_matrix
 from pintrack.reparam import rotation_vector_matrix
-from pintrack.search import ChainKinematics, appearance_scores, search_angles, seen_share
+from pintrack.search import ChainKinematics, appearance_scores, elbow_held, search_angles, seen_share
 from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
@@ -29,6 +29,38 @@ def test_the_chains_joint_frames_are_pinocchios_forward_kinematics(body):
             pin.forwardKinematics(body.model, data, qq)
             want = np.array([data.oMi[int(j)].homogeneous for j in kin.joints])
             assert np.allclose(got[h], want, atol=1e-12)
+
+
+def test_the_search_from_the_elbow_holds_the_joints_that_move_it_and_only_those(body):
+    """For every limb with two stages or more (arms, legs), at random angles, turning a joint
+    :func:`elbow_held` holds moves the elbow (knee) and turning any other up to it does not: the arm's are
+    the shoulder's flexion and abduction, the rotation about the upper arm's own axis left free."""
+    rng = np.random.default_rng(5)
+    data = body.model.createData()
+    names = [body.model.names[j] for j in range(body.model.njoints)]
+    tried = 0
+    for chain in body.chains:
+        kin = ChainKinematics.of(body, chain)
+        carriers = np.unique([list(kin.joints).index(body.parts[k].joint_id) for k in chain.parts])
+        if len(carriers) < 2:
+            continue
+        q = random_pose(body, rng)
+        pin.forwardKinematics(body.model, data, q)
+        parent = data.oMi[kin.parent].homogeneous
+        angles = rng.uniform(kin.lower, kin.upper)
+        held = elbow_held(kin, carriers, parent, angles)
+        elbow = kin.frames(parent, angles[None])[0, carriers[0] + 1, :3, 3]
+        for j in range(carriers[0] + 1):
+            turned = angles.copy()
+            turned[j] += 0.3
+            moved = np.linalg.norm(kin.frames(parent, turned[None])[0, carriers[0] + 1, :3, 3] - elbow)
+            assert (moved > 1e-3) == held[j], (chain.name, j)
+        assert not held[carriers[0] + 1:].any()
+        if chain.name.startswith("left_shoulder"):
+            assert [names[int(kin.joints[j])] for j in np.flatnonzero(held)] == [
+                "left_shoulder_flexion", "left_shoulder_abduction"]
+        tried += 1
+    assert tried >= 4
 
 
 def _thrown_arm(body: Body) -> tuple[Motion, list[int], np.ndarray]:
