@@ -430,8 +430,10 @@ class TrackerOptions:
         their grey likeness to the first frame only, which folding clothes and turning hands spoil: walk
         went to 0.185 shoulder widths (81.8 % within 0.3). With the search from the elbow as well
         (``sweep_from_elbow``) book's hands, risen to the chin, are found: 0.278 / 0.110 / 0.134 -> 0.102 /
-        0.162 / 0.125 (97.5 / 93.6 / 98.3 %), and every clip within issue 4's bars on six seeds of the
-        searches (BENCHMARKS.md, "The search from the elbow"). On grey video this preset is what it was
+        0.162 / 0.125 (97.5 / 93.6 / 98.3 %), and with the judge's elbow tolerance widened to 3 % of the
+        frame's width 0.102 / 0.089 / 0.136 (97.5 / 99.4 / 94.9 %): every clip within issue 4's bars on six
+        seeds of the searches and four neighbouring settings (BENCHMARKS.md, "The colour judge's elbow
+        tolerance at 3 %"). On grey video this preset is what it was
         before the colour.
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),

@@ -93,7 +93,9 @@ _SHARE_HELD, _SHARE_LOST = 0.2, 0.5
 # no gradient: the term steers a part back onto the performer it has begun to slide off, it does not find it
 _OUTSIDE_SCALE_PX, _OUTSIDE_CAP_PX = 3.0, 12.0
 _LIGHT_STEPS = 2  # Gauss-Newton steps of the light per frame (the gain and offset refitted before each)
-_JUDGE_ELBOW = 0.03  # colour_judge's elbow tolerance, a share of the frame's width (19 px at 640)
+# colour_judge's elbow tolerance, a share of the frame's width (19 px at 640): the solve from a pick from the
+# elbow moves the elbow a little (12.6 px on sister's frame 25); the real clips track alike from 2.5 to 4 %
+_JUDGE_ELBOW = 0.03
 # the search's budget (TrackerOptions.search): model points a part, samples a seed and round, seeds kept. In
 # the tracker, whose solve refines what the search finds, 60 / 60 / 4 did as well as 100 / all / 6 at a
 # fifth of the cost (BENCHMARKS.md); on its own the larger budget finds a swung arm more often
