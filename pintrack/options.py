@@ -255,22 +255,23 @@ class TrackerOptions:
         colour_judge: in the restart after a sweep, a swept chain takes the angles of the solution whose
             telling parts' colour score (the search's) leads the photometric choice's by more than this,
             the best such score of the solutions whose elbow (the joint after the chain's first part) lies
-            within ``_JUDGE_ELBOW`` of the frame's width of the photometric choice's (0: off; 0.5 in
-            ``flow()``). The sweep's picks on
-            sister's lost left arm had elbow and wrist right while costing 1.3-2.6 times the tracked arm
-            photometrically, so the photometric judge kept the tracked arm; on book the wrong picks, the
-            wrist right by an elbow moved off its own, led by colour as much, and the elbow test is what
-            tells them. With ``colour_skin`` on the real clips the mean error went 0.278 / 0.238 / 0.122 ->
-            0.278 / 0.110 / 0.134 shoulder widths, and 60.2 / 80.2 / 99.1 -> 60.2 / 93.6 / 98.6 % within
-            0.3; sister's figures held for leads 0.3-0.7 and elbow tolerances 0.01-0.02 (BENCHMARKS.md,
-            "Colour in the search").
+            within ``_JUDGE_ELBOW`` (3 %) of the frame's width of the photometric choice's (0: off; 0.5 in
+            ``flow()``). The sweep's picks on sister's lost left arm had elbow and wrist right while costing
+            1.3-2.6 times the tracked arm photometrically, so the photometric judge kept the tracked arm; on
+            book the wrong picks, the wrist right by an elbow moved off its own, led by colour as much, and
+            the elbow test is what tells them. With ``colour_skin`` on the real clips the mean error went
+            0.278 / 0.238 / 0.122 -> 0.278 / 0.110 / 0.134 shoulder widths, and 60.2 / 80.2 / 99.1 -> 60.2 /
+            93.6 / 98.6 % within 0.3; sister's figures held for leads 0.3-0.7 and elbow tolerances 0.01-0.02
+            (BENCHMARKS.md, "Colour in the search"). With ``sweep_from_elbow`` the tolerance is 3 % (the solve
+            from a pick from the elbow moves the elbow a little), and the clips held for leads 0.3-0.7.
         sweep_from_elbow: the sweep (``sweep_every``) also searches each swept chain with a part of telling
             colour from its elbow: the joints that move the elbow held (the shoulder's flexion and
             abduction), the upper arm's roll searched with the forearm and the hand
             (:func:`pintrack.search.elbow_held`), the colour in the score. Its pick is one more start of the
             restart, where ``colour_judge`` can take it: it keeps the elbow, as the whole arm's search's
             picks did not on book, where the hands rise to the chin over an untextured sleeve and the elbows
-            stay by the sides. Off by default; on in ``flow()``.
+            stay by the sides. It costs about a seventh of the speed on the real clips. Off by default; on
+            in ``flow()``.
         keyframe_like_template: the first-frame model's pixels count only where a fresh template would take
             them at the last pose, facing the camera and inside their part's silhouette, at the lesser of
             their facing then and now (:meth:`Tracker._visible`); off (the default): wherever the z-buffer
@@ -433,8 +434,7 @@ class TrackerOptions:
         0.162 / 0.125 (97.5 / 93.6 / 98.3 %), and with the judge's elbow tolerance widened to 3 % of the
         frame's width 0.102 / 0.089 / 0.136 (97.5 / 99.4 / 94.9 %): every clip within issue 4's bars on six
         seeds of the searches and four neighbouring settings (BENCHMARKS.md, "The colour judge's elbow
-        tolerance at 3 %"). On grey video this preset is what it was
-        before the colour.
+        tolerance at 3 %"). On grey video this preset is what it was before the colour.
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
                    recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True, colour_skin=True,
