@@ -529,8 +529,10 @@ class Tracker:
         costs = [ev.cost for ev in evals]
         base = int(np.argmin(costs))
         q = found[base][0].q.copy()
+        by_colour = found[base][0].q.copy()  # the base with only the chains the colour chose
         assembled = False
         judged = np.ones(len(self.body.parts), dtype=bool)  # the parts the assembled pose's acceptance costs
+        coloured = np.ones(len(self.body.parts), dtype=bool)  # the same, of the colour's assembly
         for c, chain in enumerate(self.body.chains) if self.options.restart_chains else ():
             idx = list(chain.parts)
             by = [float(np.sum(ev.part_cost[idx])) for ev in evals]
@@ -547,17 +549,23 @@ class Tracker:
                 best = int(np.argmax(np.where(near, score, -np.inf)))
                 if best != k and score[best] - score[k] > self.options.colour_judge:
                     k = best
-                    judged[idx] = False
+                    judged[idx] = coloured[idx] = False
+                    by_colour[list(chain.q_index)] = found[k][0].q[list(chain.q_index)]
             if k != base and (by[k] < by[base] or not judged[idx[0]]):
                 q[list(chain.q_index)] = found[k][0].q[list(chain.q_index)]
                 assembled = True
-        if assembled:
-            pose, stats = self._solve(pyr[:1], tpls[:1], Pose(q, found[base][0].scale_px_per_m))
+        # the colour's choice is tried alone if the whole assembly fails: another chain taken from another
+        # solution by its own cost may not hold up beside it (BENCHMARKS.md, "The colour's choice kept")
+        tries = [(q, judged)] if assembled else []
+        if assembled and not coloured.all() and not np.array_equal(by_colour, q):
+            tries.append((by_colour, coloured))
+        for q_try, parts in tries:
+            pose, stats = self._solve(pyr[:1], tpls[:1], Pose(q_try, found[base][0].scale_px_per_m))
             ev = self._evaluate(pyr[0], 0, pose, tpls[0], sigmas)
-            cost, before = float(np.sum(ev.part_cost[judged])), float(np.sum(evals[base].part_cost[judged]))
-            if cost < before or (not judged.all() and cost < before * _COVERED_TOLERANCE):
+            cost, before = float(np.sum(ev.part_cost[parts])), float(np.sum(evals[base].part_cost[parts]))
+            if cost < before or (not parts.all() and cost < before * _COVERED_TOLERANCE):
                 return pose, stats
-        elif base == len(found) - 1:
+        if not assembled and base == len(found) - 1:
             return found[base]  # the last evaluation was of the winner
         self._restore(found[base][0], evals[base])
         return found[base]

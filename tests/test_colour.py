@@ -116,22 +116,30 @@ def test_a_hand_swung_beyond_the_solves_reach_on_plain_clothes_is_found_by_its_c
     assert found[0.0] <= 2 and found[1.0] >= 5
 
 
-def test_a_forearm_brought_across_is_found_from_the_elbow_that_stays(body):
-    """The left upper arm rolled in and the elbow bent between two frames, its elbow where it was (the hand
-    moves some 25 px over untextured, tinted parts): the search from the elbow keeps the elbow exactly and
-    finds the hand within 2.5 px on every seeded search; the whole arm's search finds the hand too but moves
-    the elbow more than 2 px off on most, which is what ``colour_judge``'s elbow test turns down."""
+def _brought_across(body: Body, frames_after: int) -> tuple[Motion, int]:
+    """Tai Chi's first frame, then ``frames_after`` frames of the left upper arm rolled in and the elbow bent
+    (the elbow where it was, the hand some 25 px away), and the left hand's index."""
     m = taichi_motion(body, 1)
     c = next(i for i, ch in enumerate(body.chains) if ch.name.startswith("left_shoulder"))
     idx = list(body.chains[c].q_index)
     q1 = m.q[0].copy()
     q1[idx[2]] += 0.9  # the shoulder's rotation, about the upper arm's own axis
     q1[idx[3]] += 0.8  # the elbow's bend
-    motion = Motion(q=np.stack([m.q[0], body.clip(q1)]), scale=np.repeat(m.scale[:1], 2), fps=30, name="across")
+    q = np.stack([m.q[0]] + [body.clip(q1)] * frames_after)
+    motion = Motion(q=q, scale=np.repeat(m.scale[:1], len(q)), fps=30, name="across")
+    return motion, next(k for k, p in enumerate(body.parts) if p.name == "left_hand")
+
+
+def test_a_forearm_brought_across_is_found_from_the_elbow_that_stays(body):
+    """The left upper arm rolled in and the elbow bent between two frames, its elbow where it was (the hand
+    moves some 25 px over untextured, tinted parts): the search from the elbow keeps the elbow exactly and
+    finds the hand within 2.5 px on every seeded search; the whole arm's search finds the hand too but moves
+    the elbow more than 2 px off on most, which is what ``colour_judge``'s elbow test turns down."""
+    motion, hand = _brought_across(body, 1)
+    c = next(i for i, ch in enumerate(body.chains) if ch.name.startswith("left_shoulder"))
     grey = list(frames(body, motion, RenderOptions(texture_contrast=0.0, background_speed_px=0.0)))
     video = [_tinted(body, motion, k, g) for k, g in enumerate(grey)]
     scale = float(motion.scale[0])
-    hand = next(k for k, p in enumerate(body.parts) if p.name == "left_hand")
     elbow = body.model.getJointId("left_elbow_flexion")
     data = body.model.createData()
 
@@ -153,6 +161,23 @@ def test_a_forearm_brought_across_is_found_from_the_elbow_that_stays(body):
             elbow_off[from_elbow].append(np.linalg.norm(elbow_px(got) - elbow_px(motion.q[1])))
     assert max(elbow_off[True]) < 1e-6 and max(hand_off[True]) < 2.5
     assert min(hand_off[False]) < 2.5 and sum(e > 2.0 for e in elbow_off[False]) >= 4
+
+
+def test_the_flow_preset_finds_a_forearm_brought_across_at_the_next_sweep(body):
+    """Over untextured, tinted parts the solve leaves the left hand 25 px behind when the forearm is brought
+    across in one frame; the left arm's sweep at frame 5 finds it from the elbow and the colour judge takes
+    it, on each of four seeds: within 3 px from then on. (Before the colour's choice was tried alone, the
+    restart's assembly took the right arm from the search's solution as well, failed its acceptance and
+    dropped the left arm with it, at frame 5 on all four.)"""
+    motion, hand = _brought_across(body, 7)
+    grey = list(frames(body, motion, RenderOptions(texture_contrast=0.0, background_speed_px=0.0)))
+    video = [_tinted(body, motion, k, g) for k, g in enumerate(grey)]
+    scale = float(motion.scale[0])
+    truth = body.part_poses(motion.q[1])[0][hand, :2] * scale
+    for seed in range(4):
+        tracker = Tracker(body, Pose(motion.q[0], scale), replace(TrackerOptions.flow(), seed=seed))
+        off = [np.linalg.norm(body.part_poses(tracker.step(f).q)[0][hand, :2] * scale - truth) for f in video]
+        assert min(off[1:5]) > 20.0 and max(off[5:]) < 3.0, (seed, np.round(off, 1))
 
 
 def _flow_own_colours() -> TrackerOptions:
