@@ -514,7 +514,8 @@ class Tracker:
         of the frame's width of the chosen one's, the one of best colour score gives its angles if that leads
         the chosen one's by more than that option; its parts are then left out of the acceptance, as above.
         (Taking the best colour of all and then testing its elbow turned down a pick from the elbow, whenever
-        the whole arm's search's pick, its elbow moved, scored better still.)
+        the whole arm's search's pick, its elbow moved, scored better still.) If the assembled pose fails its
+        acceptance, the base with only the chains the colour chose is tried next, the same way.
 
         Why the chains: the solutions of a restart usually differ in one limb, and the whole body's cost,
         summed over every pixel, judged between them no better than chance on some clips; the assembled pose
