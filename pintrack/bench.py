@@ -45,6 +45,9 @@ class Condition:
             camera and background, and per-frame JPEG quality (0: none).
         speed: time factor of the motion.
         crossing: the procedural motion with both forearms crossing the torso (procedural sequences only).
+        plain_clothes: the renderer's plain sweater and trousers with bare hands
+            (:attr:`pintrack.synth.render.RenderOptions.plain_clothes`).
+        texture_contrast: the renderer's part texture amplitude [grey levels].
     """
 
     name: str
@@ -54,11 +57,14 @@ class Condition:
     jpeg_quality: int = 0
     speed: float = 1.0
     crossing: bool = False
+    plain_clothes: bool = False
+    texture_contrast: float = 70.0
 
     def render(self, width: int, height: int) -> RenderOptions:
         """The renderer's options for this condition at a frame size."""
         return RenderOptions(width=width, height=height, shading=self.shading, noise_sigma=2.0 * self.noise,
-                             background_speed_px=0.7 * self.moving * width / 320, jpeg_quality=self.jpeg_quality)
+                             background_speed_px=0.7 * self.moving * width / 320, jpeg_quality=self.jpeg_quality,
+                             texture_contrast=self.texture_contrast, plain_clothes=self.plain_clothes)
 
 
 CONDITIONS = (
@@ -69,6 +75,12 @@ CONDITIONS = (
     Condition("lossy (JPEG 15)", jpeg_quality=15),
     Condition("fast (2x)", speed=2.0),
     Condition("self-occlusion", crossing=True),
+)
+# conditions a bench run names, outside ``every`` (issue 3's table): the real clips' kind of clothes, with
+# ground truth
+EXTRA_CONDITIONS = (
+    Condition("plain clothes", shading=True, noise=True, moving=True, jpeg_quality=75, plain_clothes=True,
+              texture_contrast=15.0),
 )
 
 

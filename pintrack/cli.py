@@ -231,6 +231,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and print (or write) its Markdown table."""
     from pintrack.bench import (
         CONDITIONS,
+        EXTRA_CONDITIONS,
         METHODS,
         TRACKER_METHODS,
         Rendering,
@@ -279,8 +280,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print("pintrack: note: --jobs is for synthetic renderings; the real clips are tracked one at a time",
                   file=sys.stderr)
         return _bench_real(args, body, methods, settings)
-    by_name = {c.name: c for c in CONDITIONS}
-    names = list(by_name) if args.conditions == "every" else args.conditions.split(",")
+    by_name = {c.name: c for c in (*CONDITIONS, *EXTRA_CONDITIONS)}
+    names = [c.name for c in CONDITIONS] if args.conditions == "every" else args.conditions.split(",")
     for n in names:
         if n not in by_name:
             raise NameNotFoundError("condition", n, by_name)
@@ -504,7 +505,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--sizes", default="320x240", help="comma-separated frame sizes, e.g. 320x240,640x480")
     b.add_argument("--conditions", default="all",
                    help="comma-separated conditions, or 'every': all, clean, shading+noise, moving camera+bg, "
-                   "lossy (JPEG 15), fast (2x), self-occlusion")
+                   "lossy (JPEG 15), fast (2x), self-occlusion; and, outside 'every', plain clothes (one "
+                   "sweater and trouser colour, bare hands, faint texture)")
     b.add_argument("--plots", default=None, metavar="DIR", help="also write a PNG of error against frame per "
                    "sequence here")
     b.add_argument("--peak-memory", action="store_true",

@@ -1,6 +1,9 @@
 import numpy as np
 from conftest import shared_or_skip
 
+from pintrack.camera import Camera
+from pintrack.colour import ColourModel
+from pintrack.raster import rasterize
 from pintrack.synth.bvh import read_bvh
 from pintrack.synth.motion import taichi_motion
 from pintrack.synth.render import Renderer, RenderOptions
@@ -17,6 +20,31 @@ def test_render_is_deterministic_and_shows_the_performer(body):
     diff = np.abs(plain.render(m.q[0], m.scale[0], 0).astype(int) - plain._background_at(0)[:, :, None]).sum(2)
     rows = np.nonzero((diff > 30).sum(axis=1) > 2)[0]
     assert 150 < rows.max() - rows.min() < 190
+
+
+def _colours_telling(body, options: RenderOptions) -> set[str]:
+    """The parts whose first-frame colours tell them from the rest of the body, on Tai Chi's first frame."""
+    m = taichi_motion(body, 1)
+    frame = Renderer(body, options).render(m.q[0], m.scale[0], 0)
+    centres, rots = body.part_poses(m.q[0])
+    part = rasterize(Camera(320, 240, float(m.scale[0])), centres, rots,
+                     np.array([p.semi_axes for p in body.parts])).part_id
+    chain_of = np.full(len(body.parts), -1)
+    for c, chain in enumerate(body.chains):
+        chain_of[list(chain.parts)] = c
+    model = ColourModel.of(frame, part, chain_of)
+    assert model is not None
+    return {p.name for p, t in zip(body.parts, model.telling, strict=True) if t}
+
+
+def test_plain_clothes_show_a_bare_hand_by_its_colour_and_the_forearms_as_the_sweater(body):
+    """Under ``plain_clothes`` the hand Tai Chi's first frame shows (the left) tells by its colour
+    (:mod:`pintrack.colour`) and the forearms in the sweater's colour do not; in the default renderings'
+    slightly tinted parts no hand does. (The upper arms sit at the threshold there, 0.30-0.33: shading
+    moves a tinted grey's chroma, and the rest of the body pools sweater, trousers and skin.)"""
+    plain = _colours_telling(body, RenderOptions(plain_clothes=True, texture_contrast=15.0))
+    assert "left_hand" in plain and not plain & {"left_forearm", "right_forearm"}
+    assert not {"left_hand", "right_hand"} & _colours_telling(body, RenderOptions())
 
 
 def test_bvh_bone_lengths_are_constant():

@@ -35,6 +35,10 @@ class RenderOptions:
         jpeg_quality: per-frame JPEG quality (0 = no compression).
         texture_contrast: amplitude of the part textures [grey levels].
         seed: random seed of textures, background and noise.
+        plain_clothes: the performer dressed as on the real clips: one sweater colour for the torso and the
+            arms, one trouser colour for the legs, and skin for the hands and the head (else each part a
+            grey of its own, the left side tinted a little blue and the right a little red). Pair it with a
+            low ``texture_contrast`` for untextured clothes.
     """
 
     width: int = 320
@@ -45,6 +49,7 @@ class RenderOptions:
     jpeg_quality: int = 75
     texture_contrast: float = 70.0
     seed: int = 0
+    plain_clothes: bool = False
 
 
 _CELL = 0.01  # texture grid spacing [m]
@@ -68,6 +73,10 @@ class Renderer:
             self._textures.append(tex / tex.std())
         self._base = rng.uniform(90, 170, size=len(body.parts))
         self._tint = np.array([_tint(p.side) for p in body.parts])
+        if self.options.plain_clothes:
+            wear = [_wear(p.name) for p in body.parts]
+            self._base = np.array([_PLAIN[w][0] for w in wear])
+            self._tint = np.array([_PLAIN[w][1] for w in wear])
         bw, bh = 3 * self.options.width, 2 * self.options.height
         bg = gaussian_filter(rng.standard_normal((bh, bw)), 3.0) + 1.5 * gaussian_filter(
             rng.standard_normal((bh, bw)), 12.0
@@ -134,6 +143,21 @@ class Renderer:
         out = cv2.warpAffine(self._background, mat, (o.width, o.height), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                              borderMode=cv2.BORDER_REFLECT)
         return np.asarray(out, dtype=np.float32)
+
+
+# plain_clothes: each kind of part's grey albedo and BGR tint (a blue sweater, dark trousers, bare skin)
+_PLAIN = {"sweater": (120.0, np.array([1.45, 0.95, 0.55])), "trousers": (70.0, np.ones(3)),
+          "skin": (150.0, np.array([0.75, 0.92, 1.25]))}
+
+
+def _wear(name: str) -> str:
+    """What a part named ``name`` shows under ``plain_clothes``: skin, trousers or sweater."""
+    low = name.lower()
+    if "hand" in low or "head" in low:
+        return "skin"
+    if any(w in low for w in ("thigh", "calf", "shin", "leg", "foot")):
+        return "trousers"
+    return "sweater"
 
 
 def _tint(side: str) -> NDArray[np.float64]:
