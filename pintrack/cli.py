@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from pintrack.body import Body
-from pintrack.errors import NameNotFoundError, PintrackError
+from pintrack.errors import NameNotFoundError, OptionError, PintrackError
 from pintrack.io import VideoReader, check_writable, read_init, read_result, write_result
 from pintrack.kernels import warm_up
 from pintrack.options import PRESETS, TrackerOptions
@@ -25,6 +25,7 @@ from pintrack.tracker import FrameResult, Tracker
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
+_MIN_SIDE_PX = 32  # the smallest frame side synth renders: the tracker's pyramid needs a few levels
 
 
 def _progress(total: int | None, desc: str, enabled: bool = True):  # noqa: ANN202
@@ -157,6 +158,16 @@ def cmd_init(args: argparse.Namespace) -> int:
     return 0
 
 
+def _at_least(flag: str, value: int, low: int, unit: str = "") -> None:
+    """Refuse a count or size given on the command line under its least useful value.
+
+    Raises:
+        OptionError: ``value`` is under ``low``.
+    """
+    if value < low:
+        raise OptionError(f"{flag} {value} must be {low}{unit} or more")
+
+
 def _motion(body: Body, spec: str, n_frames: int, speed: float):  # noqa: ANN202
     from pintrack.synth.motion import taichi_motion
 
@@ -173,6 +184,8 @@ def cmd_synth(args: argparse.Namespace) -> int:
     from pintrack.synth.render import RenderOptions
     from pintrack.synth.sequence import write_sequence
 
+    _at_least("--width", args.width, _MIN_SIDE_PX, " px")
+    _at_least("--height", args.height, _MIN_SIDE_PX, " px")
     body = Body.from_urdf(args.body)
     motion = _motion(body, args.motion, args.frames, args.speed)
     paths = write_sequence(args.out, body, motion, RenderOptions(width=args.width, height=args.height))
@@ -190,10 +203,11 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from pintrack.viz.plot import plot_angles
     from pintrack.viz.preview import write_page
 
+    _at_least("--frames", args.frames, 2)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     body = Body.from_urdf(args.body)
     motion = taichi_motion(body, args.frames)
+    out.mkdir(parents=True, exist_ok=True)
     render = RenderOptions()
     print(f"rendering a {len(motion)}-frame Tai Chi-like performer (320x240, shading, moving background and "
           "camera, noise, JPEG) ...", file=sys.stderr)
@@ -245,7 +259,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     )
     from pintrack.settings import parse_settings
 
+    _at_least("--memory", args.memory, 0)
     if args.memory:
+        _at_least("--memory", args.memory, 2)
         import tempfile
 
         from pintrack.bench import memory_profile
@@ -271,10 +287,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
             changed = {**settings, **parse_settings(spec.split())}
             Tracker(body, Pose(body.neutral(), 100.0), dataclasses.replace(TrackerOptions(), **changed))
     methods += variants
-    if args.jitter < 0:
-        raise PintrackError(f"jitter {args.jitter} must be a count of runs, 0 or more")
-    if args.jobs < 1:
-        raise PintrackError(f"jobs {args.jobs} must be 1 or more")
+    _at_least("--jitter", args.jitter, 0)
+    _at_least("--jobs", args.jobs, 1)
+    _at_least("--repeats", args.repeats, 1)
+    _at_least("--frames", args.frames, 2)  # a drift is a line fitted over frames
     if args.video:
         if args.jobs != 1:
             print("pintrack: note: --jobs is for synthetic renderings; the real clips are tracked one at a time",
@@ -291,6 +307,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
             w, h = (int(v) for v in spec.lower().split("x"))
         except ValueError:
             raise PintrackError(f"frame size {spec!r} must be WIDTHxHEIGHT, e.g. 320x240") from None
+        _at_least("--sizes width", w, _MIN_SIDE_PX, " px")
+        _at_least("--sizes height", h, _MIN_SIDE_PX, " px")
         sizes.append((w, h))
     seeds = _seeds(args.seeds)
     if args.jobs > 1:

@@ -158,7 +158,7 @@ def test_a_jittered_start_moves_no_pixel_and_is_summarised_as_a_run(body, tmp_pa
     assert rows[:3] == ["| taichi", "| taichi, jitter 1", "| taichi, jitter 2"]
     assert "| taichi | all | 160x120 | pintrack | 3 |" in text  # the summary pools the three runs
     assert main(["bench", "--jitter", "-1"]) == 2
-    assert "jitter -1 must be a count of runs" in capsys.readouterr().err
+    assert "--jitter -1 must be 0 or more" in capsys.readouterr().err
 
 
 def _row(method, size, error_px):

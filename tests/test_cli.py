@@ -67,6 +67,9 @@ def test_bad_input_is_one_line_and_non_zero(sequence, tmp_path):
          "not found"),
         (["track", str(sequence / "video.mkv"), "--init", good_init, "--out", str(tmp_path / "o.npz"), "--set",
           "recal=true"], "tracker option 'recal' not in"),
+        (["synth", "--frames", "0", "--out", str(tmp_path / "s")], "frames 0 must be 1 or more"),
+        (["synth", "--width", "8", "--out", str(tmp_path / "s")], "--width 8 must be 32 px or more"),
+        (["bench", "--repeats", "0"], "--repeats 0 must be 1 or more"),
     ]
     for args, message in cases:
         proc = _run(*args)

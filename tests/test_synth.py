@@ -1,8 +1,10 @@
 import numpy as np
+import pytest
 from conftest import shared_or_skip
 
 from pintrack.camera import Camera
 from pintrack.colour import ColourModel
+from pintrack.errors import OptionError
 from pintrack.raster import rasterize
 from pintrack.synth.bvh import read_bvh
 from pintrack.synth.motion import taichi_motion
@@ -45,6 +47,14 @@ def test_plain_clothes_show_a_bare_hand_by_its_colour_and_the_forearms_as_the_sw
     plain = _colours_telling(body, RenderOptions(plain_clothes=True, texture_contrast=15.0))
     assert "left_hand" in plain and not plain & {"left_forearm", "right_forearm"}
     assert not {"left_hand", "right_hand"} & _colours_telling(body, RenderOptions())
+
+
+def test_a_motion_that_cannot_make_frames_is_refused_by_name(body):
+    for kwargs, message in (({"n_frames": 0}, "frames 0"), ({"speed": -1.0}, "speed -1.0"),
+                            ({"speed": float("nan")}, "speed nan"), ({"fps": 0.0}, "fps 0.0")):
+        with pytest.raises(OptionError, match=message):
+            taichi_motion(body, **kwargs)
+    assert len(taichi_motion(body, 1)) == 1
 
 
 def test_bvh_bone_lengths_are_constant():

@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 
 from pintrack.body import Body
 from pintrack.camera import FACING_CAMERA
+from pintrack.errors import OptionError
 from pintrack.pose import matrix_to_quat_xyzw
 from pintrack.reparam import axis_angle_matrix
 
@@ -49,6 +50,19 @@ def _standing_height(body: Body) -> float:
     return float((top + bottom) / 2)  # body z up is camera -y: the middle lands on the image centre
 
 
+def check_motion_timing(n_frames: int, fps: float, speed: float) -> None:
+    """Refuse a motion's frame count, frame rate [1/s] or time factor that cannot make frames.
+
+    Raises:
+        OptionError: ``n_frames`` is under 1, or ``fps`` or ``speed`` is not positive (or not finite).
+    """
+    if n_frames < 1:
+        raise OptionError(f"frames {n_frames} must be 1 or more")
+    for name, value in (("fps", fps), ("speed", speed)):
+        if not (np.isfinite(value) and value > 0):
+            raise OptionError(f"{name} {value} must be a positive number")
+
+
 def taichi_motion(
     body: Body, n_frames: int = 120, fps: float = 30.0, scale_px_per_m: float = 100.0, speed: float = 1.0,
     camera_pan: bool = True, crossing: bool = False,
@@ -70,7 +84,11 @@ def taichi_motion(
         camera_pan: the camera pans (the whole scene slides sideways); else it stands still.
         crossing: strong self-occlusion instead: both forearms sweep across the front of the torso and
             past each other while the torso turns, hiding much of it and of each other.
+
+    Raises:
+        OptionError: ``n_frames`` is under 1, or ``fps`` or ``speed`` is not positive.
     """
+    check_motion_timing(n_frames, fps, speed)
     t = speed * np.arange(n_frames) / fps
     w = 2 * np.pi / 6.0
     angles: dict[str, NDArray[np.float64]] = {}

@@ -20,7 +20,7 @@ from pintrack.errors import BodyError
 from pintrack.pose import matrix_to_quat_xyzw
 from pintrack.reparam import axis_angle_matrix
 from pintrack.synth.bvh import Bvh
-from pintrack.synth.motion import Motion
+from pintrack.synth.motion import Motion, check_motion_timing
 
 CMU_UNIT_M = 0.0564  # CMU BVH length unit [m]
 
@@ -68,8 +68,11 @@ def retarget(body: Body, bvh: Bvh, n_frames: int = 90, fps: float = 30.0, speed:
     the horizontal travel is taken out); travel in depth shows as a change of scale.
 
     Raises:
-        BodyError: the body lacks the default body's joint groups and links that retargeting uses.
+        BodyError: the body lacks the default body's joint groups and links that retargeting uses, or the
+            clip has fewer than ``n_frames`` frames at ``speed``.
+        OptionError: ``n_frames`` is under 1, or ``fps`` or ``speed`` is not positive.
     """
+    check_motion_timing(n_frames, fps, speed)
     groups = {g.name: g for g in body.groups}
     model, data = body.model, body.model.createData()
     segs = []
