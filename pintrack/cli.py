@@ -423,11 +423,17 @@ def cmd_overlay(args: argparse.Namespace) -> int:
     res = read_result(args.result)
     check_writable(args.out)
     video = VideoReader(args.video)
+    n_poses, drawn, more_frames = len(res["q"]), 0, False
     with VideoWriter(args.out, video.fps, (video.width, video.height)) as writer:
         for k, frame in enumerate(video):
-            if k >= len(res["q"]):
+            if k >= n_poses:
+                more_frames = True
                 break
             writer.write(draw_pose(frame, body, res["q"][k], float(res["scale"][k])))
+            drawn += 1
+    if more_frames or drawn < n_poses:  # a result of another video, or one cut short: say so, draw what pairs up
+        print(f"pintrack: note: the result has {n_poses} poses and the video {'more' if more_frames else drawn} "
+              f"frames: drew the first {drawn}", file=sys.stderr)
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
 

@@ -100,6 +100,15 @@ def test_export_plot_and_overlay_commands(sequence, tmp_path):
     assert proc.returncode != 0 and "Traceback" not in proc.stderr
 
 
+def test_an_overlay_of_a_result_shorter_than_its_video_says_how_much_it_drew(sequence, tmp_path, capsys):
+    full = np.load(sequence / "truth.npz")
+    np.savez(tmp_path / "short.npz", q=full["q"][:5], scale=full["scale"][:5])
+    out = tmp_path / "o.mp4"
+    assert main(["overlay", str(sequence / "video.mkv"), str(tmp_path / "short.npz"), "--out", str(out)]) == 0
+    assert "the result has 5 poses and the video more frames: drew the first 5" in capsys.readouterr().err
+    assert out.stat().st_size > 1000
+
+
 def test_an_initial_pose_outside_the_image_is_refused(sequence, tmp_path):
     init = json.loads((sequence / "init.json").read_text())
     init["q"][0] = 40.0  # 4000 px to the right
