@@ -419,7 +419,10 @@ class TrackerOptions:
         stale angles (0.274 / 0.206 / 0.146 -> 0.286 / 0.412 / 0.369, at two thirds of the speed).
         The silhouette term (``foreground_weight``) is off here: with it at 20 the clips went 0.306 / 0.238 /
         0.135 -> 0.282 / 0.229 / 0.160, and 59.0 / 80.2 / 96.6 % -> 59.0 / 83.7 / 92.6 % of the points within
-        0.3 shoulder widths, level on the mean of the three (BENCHMARKS.md, "The silhouette term").
+        0.3 shoulder widths, level on the mean of the three (BENCHMARKS.md, "The silhouette term"). On the
+        plain-clothes renderings, with ground truth, it is what this preset lacks against the default (7.57
+        -> 5.28 px, the median lower on 45 of 52), but with the colour terms as shipped walk is worse with
+        it at 8 of 10 seeds and settings (BENCHMARKS.md, "Why the default beats the flow preset").
         The sweep of the arms (``sweep_every``) runs here on the arms whose hands tell by their colour, with
         that colour in its score (``colour_weight``, ``sweep_needs_colour``): on those clips the elbow and
         wrist error went 0.298 / 0.238 / 0.134 -> 0.278 / 0.238 / 0.122 shoulder widths (book / sister /
