@@ -259,8 +259,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     )
     from pintrack.settings import parse_settings
 
-    _at_least("--memory", args.memory, 0)
-    if args.memory:
+    if args.memory:  # 0: off
         _at_least("--memory", args.memory, 2)
         import tempfile
 
