@@ -203,7 +203,6 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from pintrack.viz.plot import plot_angles
     from pintrack.viz.preview import write_page
 
-    _at_least("--frames", args.frames, 2)
     out = Path(args.out)
     body = Body.from_urdf(args.body)
     motion = taichi_motion(body, args.frames)
