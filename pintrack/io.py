@@ -8,6 +8,7 @@ import os
 import queue
 import tempfile
 import threading
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -222,6 +223,9 @@ def read_result(path: str | Path) -> dict[str, NDArray[Any]]:
     p = Path(path)
     if not p.is_file():
         raise ResultError(f"result {str(p)!r} not found")
+    # np.load takes any other file for a pickle or a lone .npy array, and says so in terms of those
+    if not zipfile.is_zipfile(p):
+        raise ResultError(f"result {str(p)!r} is not a .npz archive (as `pintrack track` writes)")
     try:
         with np.load(p, allow_pickle=False) as z:
             out = {k: z[k] for k in z.files}

@@ -54,6 +54,19 @@ def test_result_is_written_atomically_and_read_back(body, tmp_path):
         write_result(tmp_path / "no" / "r.npz", body, {"q": q, "scale": np.ones(3)})
 
 
+def test_bad_result_files(body, tmp_path):
+    with pytest.raises(ResultError, match="not found"):
+        read_result(tmp_path / "none.npz")
+    np.save(tmp_path / "lone.npy", np.zeros(3))  # an array, not an archive
+    (tmp_path / "video.mkv").write_bytes(b"\x1aE\xdf\xa3" + b"not a result" * 50)
+    for name in ("lone.npy", "video.mkv"):
+        with pytest.raises(ResultError, match=r"is not a \.npz archive"):
+            read_result(tmp_path / name)
+    np.savez(tmp_path / "noq.npz", scale=np.ones(3))
+    with pytest.raises(ResultError, match="has no 'q' array"):
+        read_result(tmp_path / "noq.npz")
+
+
 def test_bad_videos(tmp_path):
     with pytest.raises(VideoError, match="not found"):
         VideoReader(tmp_path / "v.mkv")
