@@ -259,6 +259,8 @@ def _find_chains(model: pin.Model, parts: tuple[Part, ...]) -> tuple[Chain, ...]
 
 
 def _load_model(path: Path) -> tuple[pin.Model, ET.Element]:
+    if path.is_dir():
+        raise BodyError(f"body URDF {str(path)!r} is a folder, not a .urdf file")
     if not path.is_file():
         raise BodyError(f"body URDF {str(path)!r} not found")
     try:

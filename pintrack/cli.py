@@ -373,6 +373,8 @@ def _bench_real(args: argparse.Namespace, body: Body, methods: list[str], settin
     from pintrack.errors import VideoError
 
     folder = Path(args.video)
+    if not folder.is_dir():
+        raise VideoError(f"video folder {str(folder)!r} not found")
     videos = sorted(folder.glob("*.mkv")) + sorted(folder.glob("*.mp4"))
     keypoints = Path(args.keypoints) if args.keypoints else folder / "mediapipe_landmarks.json"
     if not videos:

@@ -44,6 +44,8 @@ def _write(tmp_path, text):
 def test_bad_urdfs_get_clear_errors(tmp_path):
     with pytest.raises(BodyError, match="not found"):
         Body.from_urdf(tmp_path / "missing.urdf")
+    with pytest.raises(BodyError, match="is a folder, not a .urdf file"):
+        Body.from_urdf(tmp_path)
     with pytest.raises(BodyError, match="not valid XML"):
         Body.from_urdf(_write(tmp_path, "<robot><link"))
     prismatic = ('<robot name="r"><link name="a"><collision><geometry><sphere radius="0.1"/></geometry>'

@@ -70,6 +70,10 @@ def test_bad_input_is_one_line_and_non_zero(sequence, tmp_path):
         (["synth", "--frames", "0", "--out", str(tmp_path / "s")], "frames 0 must be 1 or more"),
         (["synth", "--width", "8", "--out", str(tmp_path / "s")], "--width 8 must be 32 px or more"),
         (["bench", "--repeats", "0"], "--repeats 0 must be 1 or more"),
+        (["bench", "--video", str(tmp_path / "clips")], "video folder '" + str(tmp_path / "clips") + "' not found"),
+        (["bench", "--video", str(tmp_path)], "no .mkv or .mp4 videos in"),
+        (["track", str(sequence / "video.mkv"), "--init", good_init, "--out", "o.npz", "--body", str(tmp_path)],
+         "is a folder, not a .urdf file"),
     ]
     for args, message in cases:
         proc = _run(*args)
