@@ -32,3 +32,11 @@ def random_pose(body: Body, rng: np.random.Generator) -> np.ndarray:
     q[3:7] = root_orientation(rng.uniform(-0.6, 0.6), rng.uniform(-0.1, 0.1))
     q[7:] = rng.uniform(body.lower, body.upper) * 0.5 + 0.25 * (body.lower + body.upper)
     return q
+
+
+def taichi_pair(body: Body):
+    """Frames 0 and 2 of the Tai Chi motion: a known motion of a few pixels for one frame pair."""
+    from pintrack.synth.motion import Motion, taichi_motion
+
+    m = taichi_motion(body, 40)
+    return Motion(q=m.q[[0, 2]], scale=m.scale[[0, 2]], fps=30, name="pair")

@@ -1,17 +1,11 @@
 import numpy as np
+from conftest import taichi_pair
 
 from pintrack.baselines import FlowFitTracker, StaticTracker
 from pintrack.metrics import frame_errors
 from pintrack.pose import Pose
-from pintrack.synth.motion import Motion, taichi_motion
 from pintrack.synth.render import RenderOptions
 from pintrack.synth.sequence import frames
-
-
-def _pair(body) -> Motion:
-    """Two frames of the Tai Chi motion a few pixels apart (the core tracker's own test pair)."""
-    m = taichi_motion(body, 40)
-    return Motion(q=m.q[[0, 2]], scale=m.scale[[0, 2]], fps=30, name="pair")
 
 
 def test_the_static_baseline_holds_the_initial_pose_clipped_to_the_limits(body):
@@ -26,13 +20,13 @@ def test_the_static_baseline_holds_the_initial_pose_clipped_to_the_limits(body):
 
 
 def test_the_two_stage_baseline_follows_a_known_small_motion(body):
-    pair = _pair(body)
+    pair = taichi_pair(body)  # the core tracker's own test pair
     render = RenderOptions(noise_sigma=0, jpeg_quality=0)
     res = list(FlowFitTracker(body, Pose(pair.q[0], float(pair.scale[0]))).track(frames(body, pair, render)))
     q = np.array([r.q for r in res])
     s = np.array([r.scale_px_per_m for r in res])
     err = frame_errors(body, pair.q, pair.scale, q, s, (render.width, render.height))
-    static = frame_errors(body, pair.q, pair.scale, pair.q[[0, 0]], pair.scale[[0, 0]], (320, 240))
+    static = frame_errors(body, pair.q, pair.scale, pair.q[[0, 0]], pair.scale[[0, 0]], (render.width, render.height))
     assert np.array_equal(res[0].q, body.clip(pair.q[0]))  # frame 0 as given
     # one fit to DIS's flow takes about half of a few pixels' motion (0.96 px left of 2.0 here; the tracker,
     # iterating on the brightness itself, leaves under a third): the baseline moves with the body, no further

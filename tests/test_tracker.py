@@ -4,6 +4,7 @@ import cv2
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import taichi_pair
 
 from pintrack.body import Body
 from pintrack.errors import InitError, NameNotFoundError, VideoError
@@ -38,8 +39,7 @@ def _track(body: Body, motion: Motion, render: RenderOptions, options: TrackerOp
 
 
 def test_one_frame_pair_recovers_a_known_small_motion(body):
-    m = taichi_motion(body, 40)
-    pair = Motion(q=m.q[[0, 2]], scale=m.scale[[0, 2]], fps=30, name="pair")  # a few pixels of motion
+    pair = taichi_pair(body)  # a few pixels of motion
     res, err = _track(body, pair, RenderOptions(noise_sigma=0, jpeg_quality=0))
     static = frame_errors(body, pair.q, pair.scale, pair.q[[0, 0]], pair.scale[[0, 0]], (320, 240))
     assert static.px[1] > 1.0
@@ -49,8 +49,7 @@ def test_one_frame_pair_recovers_a_known_small_motion(body):
 
 def test_more_full_resolution_iterations_carry_the_solve_further(body):
     """With one iteration per level the solve stops short of a known motion; more at full resolution finish it."""
-    m = taichi_motion(body, 40)
-    pair = Motion(q=m.q[[0, 2]], scale=m.scale[[0, 2]], fps=30, name="pair")
+    pair = taichi_pair(body)
     render = RenderOptions(noise_sigma=0, jpeg_quality=0)
     _, short = _track(body, pair, render, TrackerOptions(iterations=1, fine_iterations=0))
     _, more = _track(body, pair, render, TrackerOptions(iterations=1, fine_iterations=6))
