@@ -249,7 +249,9 @@ def coverage_scores(kin: ChainKinematics, coverage: Coverage, parent: NDArray[np
     it; their mean evidence times the ellipse's area is its score [px]. The chain's score is the sum over
     its parts divided by their largest possible area, so it lies in [-1, 1]: a limb placed on foreground
     no other part claims scores up to 1, one on background down to -1, one on the torso 0. Overlaps of
-    the chain's own parts count twice.
+    the chain's own parts count twice, which favours a folded limb. Counted once, the truth outscored the
+    search's picks on 131_01's lost arms, but the held-out renderings tracked worse, alone and with more
+    weight on coverage in the search (BENCHMARKS.md, "131_01's worst frames: surface no model holds").
 
     Args:
         kin: the chain's kinematics.
