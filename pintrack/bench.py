@@ -147,6 +147,8 @@ class BenchRow:
         lost_share: share of frames whose 2D error is over 10 px (scaled by width / 320).
         flagged_share: share of frames the method itself flagged lost.
         error_px: (T,) float64 the per-frame 2D error, for plots [px].
+        joint_median_deg: (J,) float64 the median over frames of each joint angle's absolute error, in the
+            body's joint order [deg] (for :func:`joint_table`).
         peak_mb: peak traced memory of one run [MB] (nan when not measured).
         seed: the rendering's seed (textures, background, noise).
         jitter: 0 for the initial pose as rendered, k > 0 for its k-th jittered copy (see :func:`jittered`).
@@ -166,6 +168,7 @@ class BenchRow:
     lost_share: float = 0.0
     flagged_share: float = 0.0
     error_px: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
+    joint_median_deg: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
     peak_mb: float = float("nan")
     seed: int = 0
     jitter: int = 0
@@ -368,7 +371,8 @@ def _score(body: Body, motion: Motion, render: RenderOptions, method: str, condi
         worst_px=float(err.px.max()), median_mm=float(np.median(err.mm)), median_deg=float(np.median(err.deg)),
         drift_px_per_frame=slope, fps=len(motion) / float(np.median(times)), condition=condition,
         size=f"{render.width}x{render.height}", lost_share=float(np.mean(err.px > lost_px(render.width))),
-        flagged_share=float(np.mean([getattr(r, "lost", False) for r in result])), error_px=err.px, seed=render.seed,
+        flagged_share=float(np.mean([getattr(r, "lost", False) for r in result])), error_px=err.px,
+        joint_median_deg=np.median(err.joint_deg, axis=0), seed=render.seed,
     )
 
 
@@ -410,6 +414,34 @@ def seed_table(rows: list[BenchRow]) -> str:
                      f"| {_geometric_mean(np.array([r.median_px for r in rs])):.2f} "
                      f"| {float(np.mean([r.error_px.mean() for r in rs])):.2f} "
                      f"| {float(np.mean([r.worst_px for r in rs])):.2f} | {meet} |\n")
+    return head + "".join(lines)
+
+
+def joint_table(rows: list[BenchRow], joint_names: tuple[str, ...] | list[str]) -> str:
+    """Each joint angle's error per method, as a Markdown table: which of the body's angles a user can trust.
+
+    A cell is the median over the group's renderings of each rendering's median over frames of the angle's
+    absolute error [deg]; a column is a method (with its condition and size when the rows hold more than one
+    of either), and the last row is the same figure of the mean over joints (the main table's column).
+    """
+    groups: dict[tuple[str, str, str], list[BenchRow]] = {}
+    for r in rows:
+        if len(r.joint_median_deg) == len(joint_names):
+            groups.setdefault((r.method, r.condition, r.size), []).append(r)
+    if not groups:
+        return ""
+    one_setting = len({(c, s) for _, c, s in groups}) == 1
+    keys = list(groups)
+    labels = [m if one_setting else f"{m}, {c}, {s}" for m, c, s in keys]
+    per_joint = [np.median([r.joint_median_deg for r in groups[k]], axis=0) for k in keys]
+    overall = [float(np.median([r.median_deg for r in groups[k]])) for k in keys]
+    n = [len(groups[k]) for k in keys]
+    named = [lab if c == 1 else f"{lab}, {c} renderings" for lab, c in zip(labels, n, strict=True)]
+    head = ("| joint angle [deg] | " + " | ".join(named) + " |\n"
+            + "|---" * (len(keys) + 1) + "|\n")
+    lines = [f"| {name} | " + " | ".join(f"{v[j]:.1f}" for v in per_joint) + " |\n"
+             for j, name in enumerate(joint_names)]
+    lines.append("| mean over joints | " + " | ".join(f"{v:.1f}" for v in overall) + " |\n")
     return head + "".join(lines)
 
 

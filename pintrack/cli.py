@@ -248,6 +248,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         METHODS,
         TRACKER_METHODS,
         Rendering,
+        joint_table,
         retargetable,
         run_renderings,
         seed_table,
@@ -347,6 +348,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         text += "\n" + seed_table(rows)
     if variants:
         text += "\n" + variant_table(rows)
+    if args.joints:
+        text += "\n" + joint_table(rows, body.joint_names)
     if args.out:
         Path(args.out).write_text(text)
     print(text)
@@ -560,6 +563,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--jobs", type=int, default=1, metavar="N",
                    help="track N renderings at once, each in a process of its own: the same errors, sooner, but "
                    "the fps column is then not a speed figure (for seed sets)")
+    b.add_argument("--joints", action="store_true",
+                   help="also a table of each joint angle's error per method (the median over frames, then over "
+                   "renderings): which angles to trust")
     b.set_defaults(func=cmd_bench)
 
     v = sub.add_parser("preview", help="play a result in meshcat (a self-contained page with --html)")

@@ -28,11 +28,13 @@ class FrameErrors:
         px: (T,) float64 mean 2D error of joint and part centres [px].
         mm: (T,) float64 mean root-relative 3D error of the same points [mm].
         deg: (T,) float64 mean absolute joint-angle error [deg].
+        joint_deg: (T, J) float64 absolute error of each joint angle, in the body's joint order [deg].
     """
 
     px: NDArray[np.float64]
     mm: NDArray[np.float64]
     deg: NDArray[np.float64]
+    joint_deg: NDArray[np.float64]
 
 
 def frame_errors(
@@ -55,7 +57,7 @@ def frame_errors(
     """
     data = body.model.createData()
     t = len(q_true)
-    px, mm, deg = np.zeros(t), np.zeros(t), np.zeros(t)
+    px, mm = np.zeros(t), np.zeros(t)
     for k in range(t):
         kt = keypoints(body, q_true[k], data)
         ke = keypoints(body, q_est[k], data)
@@ -65,8 +67,9 @@ def frame_errors(
         rt = kt - q_true[k, :3]
         re = ke - q_est[k, :3]
         mm[k] = 1000.0 * np.mean(np.linalg.norm(rt - re, axis=1))
-        deg[k] = np.degrees(np.mean(np.abs(q_true[k, 7:] - q_est[k, 7:])))
-    return FrameErrors(px=px, mm=mm, deg=deg)
+    joint_deg = np.degrees(np.abs(np.asarray(q_true)[:, 7:] - np.asarray(q_est)[:, 7:]))
+    deg = joint_deg.mean(axis=1)
+    return FrameErrors(px=px, mm=mm, deg=deg, joint_deg=joint_deg)
 
 
 def shoulder_width_errors(

@@ -26,8 +26,11 @@ def test_conditions_sizes_and_plots_from_the_command_line(tmp_path):
     out, plots = tmp_path / "b.md", tmp_path / "plots"
     assert main(["bench", "--frames", "6", "--repeats", "1", "--methods", "pintrack,static", "--conditions",
                  "clean,fast (2x),self-occlusion", "--sizes", "160x120", "--plots", str(plots), "--out", str(out),
-                 "--peak-memory"]) == 0
+                 "--peak-memory", "--joints"]) == 0
     text = out.read_text()
+    # six groups (three conditions, two methods), so each column names its condition and size too
+    assert "| joint angle [deg] | pintrack, clean, 160x120 |" in text
+    assert text.count("| left_elbow_pronation | ") == 1
     for row in ("| taichi | clean | 160x120 | pintrack | 6 |", "| taichi | fast (2x) | 160x120 | static | 6 |",
                 "| crossing | self-occlusion | 160x120 | pintrack | 6 |"):
         assert row in text
@@ -192,3 +195,20 @@ def test_the_error_plot_shows_the_range_that_matters_and_marks_the_lost_threshol
         assert lost_px(640) == 2 * lost_px(320) == 20.0
     finally:
         plt.close(fig)
+
+
+def test_the_joint_table_gives_each_angle_the_median_over_renderings_per_method():
+    from dataclasses import replace
+
+    from pintrack.bench import joint_table
+
+    names = ("elbow_flexion", "elbow_pronation")
+    rows = [replace(_row("pintrack", "320x240", [0.0, 1.0]), joint_median_deg=np.array([a, b]), median_deg=m)
+            for a, b, m in ((1.0, 10.0, 5.0), (2.0, 30.0, 6.0), (9.0, 20.0, 7.0))]
+    rows.append(replace(_row("static", "320x240", [0.0, 1.0]), joint_median_deg=np.array([4.0, 5.0]), median_deg=4.5))
+    rows.append(_row("two-stage-dis", "320x240", [0.0, 1.0]))  # a row without per-joint figures is left out
+    lines = joint_table(rows, names).splitlines()
+    assert lines[0] == "| joint angle [deg] | pintrack, 3 renderings | static |"
+    assert lines[2:] == ["| elbow_flexion | 2.0 | 4.0 |", "| elbow_pronation | 20.0 | 5.0 |",
+                         "| mean over joints | 6.0 | 4.5 |"]
+    assert joint_table([_row("static", "320x240", [0.0])], names) == ""

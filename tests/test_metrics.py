@@ -47,6 +47,9 @@ def test_one_joint_off_moves_only_the_points_it_carries(body):
     off[0, 7 + i] += 0.2
     err = frame_errors(body, q, np.array([100.0]), off, np.array([100.0]), SIZE)
     assert err.deg[0] == pytest.approx(np.degrees(0.2) / (body.nq - 7))
+    assert err.joint_deg.shape == (1, body.nq - 7)
+    assert err.joint_deg[0, i] == pytest.approx(np.degrees(0.2))
+    assert np.all(np.delete(err.joint_deg[0], i) == 0)
     cam = Camera(*SIZE, 100.0)
     moved = np.linalg.norm(cam.project(keypoints(body, q[0])) - cam.project(keypoints(body, off[0])), axis=1)
     names = [g.name for g in body.groups] + [p.name for p in body.parts]
