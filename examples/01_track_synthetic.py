@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from pintrack import Body, Pose, Tracker
+from pintrack import Body, Pose, Tracker, result_arrays
 from pintrack.metrics import frame_errors
 from pintrack.synth.motion import taichi_motion
 from pintrack.synth.render import RenderOptions
@@ -14,10 +14,8 @@ def main(n_frames: int = 20) -> None:
     body = Body.from_urdf()
     motion = taichi_motion(body, n_frames)
     tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])))
-    results = list(tracker.track(frames(body, motion, RenderOptions())))
-    q = np.array([r.q for r in results])
-    s = np.array([r.scale_px_per_m for r in results])
-    err = frame_errors(body, motion.q, motion.scale, q, s, (320, 240))
+    tracked = result_arrays(list(tracker.track(frames(body, motion, RenderOptions()))))
+    err = frame_errors(body, motion.q, motion.scale, tracked["q"], tracked["scale"], (320, 240))
     print(f"median 2D error {np.median(err.px):.2f} px, worst {err.px.max():.2f} px")
 
 

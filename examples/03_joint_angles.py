@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pintrack import Body, Pose, Tracker
+from pintrack import Body, Pose, Tracker, result_arrays
 from pintrack.export import to_csv
 from pintrack.synth.motion import taichi_motion
 from pintrack.synth.render import RenderOptions
@@ -24,8 +24,8 @@ def main(n_frames: int = 30, out: str = "joint_angles.csv") -> None:
     body = Body.from_urdf()
     motion = taichi_motion(body, n_frames)
     tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])))
-    results = list(tracker.track(frames(body, motion, RenderOptions())))
-    q = np.array([r.q for r in results])  # (T, nq): root position [m], quaternion xyzw, angles [rad]
+    tracked = result_arrays(list(tracker.track(frames(body, motion, RenderOptions()))))
+    q = tracked["q"]  # (T, nq): root position [m], quaternion xyzw, angles [rad]
     angles_deg = np.degrees(q[:, 7:])
     truth_deg = np.degrees(motion.q[:, 7:])
     error_deg = np.abs(angles_deg - truth_deg)
@@ -33,8 +33,7 @@ def main(n_frames: int = 30, out: str = "joint_angles.csv") -> None:
     for j, name in enumerate(body.joint_names):
         lo, hi = truth_deg[:, j].min(), truth_deg[:, j].max()
         print(f"{name:26s} {lo:6.1f}..{hi:5.1f} {np.median(error_deg[:, j]):10.2f} {error_deg[:, j].max():9.2f}")
-    scale = np.array([r.scale_px_per_m for r in results])
-    Path(out).write_text(to_csv(body, {"q": q, "scale": scale}, fps=30.0))
+    Path(out).write_text(to_csv(body, tracked, fps=30.0))
     print(f"wrote {out}: {len(q)} frames, {len(body.joint_names)} angles")
 
 

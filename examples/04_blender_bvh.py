@@ -1,7 +1,8 @@
 """04: motion for Blender: a tracked performance exported as BVH, and the file read back.
 
-Tracks the procedural Tai Chi-like performer and writes ``tracked.bvh`` in the current folder, as
-``pintrack export out.npz --format bvh`` does: one BVH joint per anatomical joint group, Y up and facing +Z,
+Tracks the procedural Tai Chi-like performer, writes the result file ``tracked.npz`` (as ``pintrack track``
+does) and then ``tracked.bvh`` from it in the current folder, as ``pintrack export tracked.npz --format bvh``
+does: one BVH joint per anatomical joint group, Y up and facing +Z,
 ZXY Euler channels in degrees, which Blender's importer (File > Import > Motion Capture) reads. The file is
 then parsed again: its hierarchy is printed, and the wrists it places (relative to its root, as an animator
 sees them) are compared with the ground truth's [mm].
@@ -12,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from pintrack import Body, Pose, Tracker
+from pintrack import Body, Pose, Tracker, read_result, result_arrays, write_result
 from pintrack.export import CAMERA_TO_YUP, to_bvh
 from pintrack.synth.bvh import read_bvh
 from pintrack.synth.motion import taichi_motion
@@ -24,11 +25,9 @@ def main(n_frames: int = 20, out: str = "tracked.bvh") -> None:
     """Track ``n_frames`` of the procedural motion and write it to ``out`` as BVH."""
     body = Body.from_urdf()
     motion = taichi_motion(body, n_frames)
-    tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])))
-    results = list(tracker.track(frames(body, motion, RenderOptions())))
-    q = np.array([r.q for r in results])
-    scale = np.array([r.scale_px_per_m for r in results])
-    Path(out).write_text(to_bvh(body, {"q": q, "scale": scale}, fps=30.0))
+    results = Tracker(body, Pose(motion.q[0], float(motion.scale[0]))).track(frames(body, motion, RenderOptions()))
+    write_result("tracked.npz", body, result_arrays(list(results), motion.fps))
+    Path(out).write_text(to_bvh(body, read_result("tracked.npz"), fps=motion.fps))
 
     clip = read_bvh(out)
     n_channels = sum(len(c) for c in clip.channels)
@@ -40,7 +39,7 @@ def main(n_frames: int = 20, out: str = "tracked.bvh") -> None:
     data = body.model.createData()
     for name in ("left_wrist", "right_wrist"):
         error_mm = []
-        for t in range(len(q)):
+        for t in range(len(clip.motion)):
             _, pos = clip.global_transforms(t)  # (J, 3) joint positions in the file [m, Y up]
             in_file = pos[clip.index(name)] - pos[clip.index("root")]
             pin.forwardKinematics(body.model, data, motion.q[t])

@@ -11,7 +11,7 @@ retargeting or an inverse-kinematics step of your own.
 import numpy as np
 import pinocchio as pin
 
-from pintrack import Body, Pose, Tracker, default_body_path
+from pintrack import Body, Pose, Tracker, default_body_path, result_arrays
 from pintrack.metrics import frame_errors
 from pintrack.proportions import scale_urdf
 from pintrack.synth.motion import taichi_motion
@@ -27,10 +27,9 @@ def main(n_frames: int = 20, urdf: str = "my_body.urdf") -> None:
           f"{len(body.groups)} joint groups ({', '.join(g.name for g in body.groups if g.spherical)} spherical)")
     motion = taichi_motion(body, n_frames)
     tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])))
-    results = list(tracker.track(frames(body, motion, RenderOptions())))
-    q = np.array([r.q for r in results])
-    scale = np.array([r.scale_px_per_m for r in results])
-    err = frame_errors(body, motion.q, motion.scale, q, scale, (320, 240))
+    tracked = result_arrays(list(tracker.track(frames(body, motion, RenderOptions()))))
+    q = tracked["q"]
+    err = frame_errors(body, motion.q, motion.scale, q, tracked["scale"], (320, 240))
     print(f"2D error: median {np.median(err.px):.2f} px, worst {err.px.max():.2f} px")
 
     model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())  # the contract's model, without pintrack

@@ -15,7 +15,7 @@ from pintrack.errors import (
     ResultError,
     VideoError,
 )
-from pintrack.io import VideoReader, read_init, read_result, write_init, write_result
+from pintrack.io import VideoReader, read_init, read_result, result_arrays, write_init, write_result
 from pintrack.options import TrackerOptions
 from pintrack.pose import Pose
 from pintrack.tracker import FrameResult, Tracker
@@ -40,6 +40,7 @@ __all__ = [
     "default_body_path",
     "read_init",
     "read_result",
+    "result_arrays",
     "write_init",
     "write_result",
 ]

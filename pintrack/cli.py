@@ -17,7 +17,7 @@ import numpy as np
 
 from pintrack.body import Body
 from pintrack.errors import NameNotFoundError, OptionError, PintrackError
-from pintrack.io import VideoReader, check_writable, read_init, read_result, write_result
+from pintrack.io import VideoReader, check_writable, read_init, read_result, result_arrays, write_result
 from pintrack.kernels import warm_up
 from pintrack.options import PRESETS, TrackerOptions
 from pintrack.pose import Pose
@@ -41,23 +41,6 @@ def _method(name: str, settings: list[str] | None = None) -> TrackerOptions:
     from pintrack.settings import parse_settings
 
     return dataclasses.replace(PRESETS[name](), **parse_settings(settings or []))
-
-
-def _result_arrays(results: list[FrameResult], partial: bool, fps: float) -> dict[str, np.ndarray]:
-    n_parts = max((len(r.part_confidence) for r in results), default=0)
-    return {
-        "q": np.array([r.q for r in results]),
-        "scale": np.array([r.scale_px_per_m for r in results]),
-        "residual": np.array([r.residual for r in results]),
-        "inlier_fraction": np.array([r.inlier_fraction for r in results]),
-        "n_pixels": np.array([r.n_pixels for r in results]),
-        "confidence": np.array([r.confidence for r in results]),
-        "lost": np.array([r.lost for r in results]),
-        "part_confidence": np.array([r.part_confidence if len(r.part_confidence) else np.full(n_parts, np.nan)
-                                     for r in results]),
-        "time_s": np.arange(len(results)) / fps,
-        "partial": np.array(partial),
-    }
 
 
 def _from_interrupt(exc: BaseException) -> bool:
@@ -115,7 +98,7 @@ def cmd_track(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.close()
     partial = interrupted or video.stopped_early or failure is not None
-    write_result(args.out, body, _result_arrays(results, partial, video.fps))
+    write_result(args.out, body, result_arrays(results, video.fps, partial))
     if failure is not None:
         raise type(failure)(f"{failure}; kept the {len(results)} frames before it in {args.out} (marked partial)")
     if interrupted:
@@ -223,9 +206,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
         bar.update(1)
     elapsed = time.perf_counter() - t0
     bar.close()
-    write_result(out / "result.npz", body, _result_arrays(results, False, motion.fps))
-    q = np.array([r.q for r in results])
-    s = np.array([r.scale_px_per_m for r in results])
+    arrays = result_arrays(results, motion.fps)
+    write_result(out / "result.npz", body, arrays)
+    q, s = arrays["q"], arrays["scale"]
     err = frame_errors(body, motion.q, motion.scale, q, s, (render.width, render.height))
     print(f"tracked {len(results)} frames at {len(results) / elapsed:.1f} fps")
     print(f"2D error of joint and part centres: median {np.median(err.px):.2f} px, worst {err.px.max():.2f} px")
@@ -235,7 +218,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         for k, frame in enumerate(frames(body, motion, render)):
             writer.write(draw_pose(frame, body, q[k], float(s[k])))
     write_page(out / "preview.html", body, q, motion.fps)
-    plot_angles(out / "angles.png", body, _result_arrays(results, False, motion.fps), motion.fps)
+    plot_angles(out / "angles.png", body, arrays, motion.fps)
     print(f"outputs in {out}/: video.mkv, init.json, truth.npz, result.npz, overlay.mp4, preview.html, angles.png")
     return 0
 

@@ -9,9 +9,9 @@ import queue
 import tempfile
 import threading
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
@@ -20,6 +20,9 @@ from numpy.typing import NDArray
 from pintrack.body import Body
 from pintrack.errors import InitError, PintrackError, ResultError, VideoError
 from pintrack.pose import Pose
+
+if TYPE_CHECKING:
+    from pintrack.tracker import FrameResult
 
 # FFmpeg's own log lines ("File ended prematurely") would break the one-line error contract; our
 # messages say what went wrong. Read when OpenCV first opens a video, so setting it here is in time.
@@ -191,6 +194,35 @@ def _atomic_write(path: Path, payload: bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def result_arrays(results: Sequence[FrameResult], fps: float = 30.0, partial: bool = False) -> dict[str, NDArray[Any]]:
+    """The per-frame arrays of a run, as ``pintrack track`` writes them (see :func:`write_result`).
+
+    Args:
+        results: the tracker's results, frame 0 first.
+        fps: the video's frame rate, for ``time_s``.
+        partial: the run stopped before the video's end (Ctrl-C or a failure).
+
+    Returns:
+        ``q`` (T, nq) and ``scale`` (T,) [px/m] as CONVENTIONS.md fixes them; ``residual`` (T,) [grey],
+        ``inlier_fraction``, ``n_pixels``, ``confidence`` and ``lost`` (T,); ``part_confidence`` (T, P), nan
+        where a frame has none (frame 0); ``time_s`` (T,) [s]; ``partial`` () bool.
+    """
+    n_parts = max((len(r.part_confidence) for r in results), default=0)
+    return {
+        "q": np.array([r.q for r in results]),
+        "scale": np.array([r.scale_px_per_m for r in results]),
+        "residual": np.array([r.residual for r in results]),
+        "inlier_fraction": np.array([r.inlier_fraction for r in results]),
+        "n_pixels": np.array([r.n_pixels for r in results]),
+        "confidence": np.array([r.confidence for r in results]),
+        "lost": np.array([r.lost for r in results]),
+        "part_confidence": np.array([r.part_confidence if len(r.part_confidence) else np.full(n_parts, np.nan)
+                                     for r in results]),
+        "time_s": np.arange(len(results)) / fps,
+        "partial": np.array(partial),
+    }
 
 
 def write_result(path: str | Path, body: Body, arrays: dict[str, NDArray[Any]]) -> None:

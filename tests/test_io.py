@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pintrack.errors import InitError, ResultError, VideoError
-from pintrack.io import VideoReader, read_init, read_result, write_init, write_result
+from pintrack.io import VideoReader, read_init, read_result, result_arrays, write_init, write_result
 from pintrack.pose import Pose
 
 
@@ -52,6 +52,28 @@ def test_result_is_written_atomically_and_read_back(body, tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["r.npz"]  # no temporary left behind
     with pytest.raises(ResultError, match="does not exist"):
         write_result(tmp_path / "no" / "r.npz", body, {"q": q, "scale": np.ones(3)})
+
+
+def test_result_arrays_are_what_the_command_line_writes_and_read_back_unchanged(body, tmp_path):
+    from pintrack.tracker import FrameResult
+
+    rng = np.random.default_rng(4)
+    q = rng.normal(size=(3, body.nq))
+    n_parts = len(body.parts)
+    # frame 0 is the given pose and has no per-part confidence; the others have one per part
+    results = [FrameResult(0, q[0], 100.0)] + [
+        FrameResult(k, q[k], 100.0 + k, residual=2.0 * k, inlier_fraction=0.9, n_pixels=500 + k, confidence=0.8,
+                    lost=k == 2, part_confidence=np.full(n_parts, 0.1 * k)) for k in (1, 2)]
+    arrays = result_arrays(results, fps=25.0, partial=True)
+    assert np.array_equal(arrays["q"], q) and np.array_equal(arrays["scale"], [100.0, 101.0, 102.0])
+    assert arrays["part_confidence"].shape == (3, n_parts) and np.all(np.isnan(arrays["part_confidence"][0]))
+    assert np.allclose(arrays["part_confidence"][2], 0.2) and arrays["lost"].tolist() == [False, False, True]
+    assert np.allclose(arrays["time_s"], [0.0, 0.04, 0.08]) and bool(arrays["partial"])
+    write_result(tmp_path / "r.npz", body, arrays)
+    back = read_result(tmp_path / "r.npz")
+    for key, value in arrays.items():
+        assert np.array_equal(back[key], value, equal_nan=value.dtype.kind == "f"), key
+    assert back["joint_names"].tolist() == list(body.joint_names)
 
 
 def test_bad_result_files(body, tmp_path):
