@@ -75,3 +75,40 @@ def test_the_prior_holds_the_light_without_turning_normals_and_its_strength_is_b
     far = light_step(value, then, now, np.array([0.0, 0.0, -2.9]), np.array([0.0, 0.0, -2.9]), ones, zeros,
                      relit(value, then, now, np.array([0.0, 0.0, -40.0])), ones, 1e-9)
     assert np.linalg.norm(far) == pytest.approx(MAX_LIGHT)
+
+
+@pytest.mark.parametrize(("joint", "part"), [("right_elbow_pronation", "right_forearm"),
+                                             ("right_shoulder_rotation", "right_upper_arm")])
+def test_the_renderers_light_relights_a_rolled_limb_as_the_renderer_shades_it(body, joint, part):
+    # a limb rolled under the light, rendered without texture, noise or JPEG: what changes is the shading
+    import cv2
+
+    from pintrack.camera import Camera
+    from pintrack.image import pyramid
+    from pintrack.raster import rasterize
+    from pintrack.synth.motion import taichi_motion
+    from pintrack.synth.render import Renderer, RenderOptions
+
+    motion = taichi_motion(body, 11)
+    q0, s = motion.q[10].copy(), float(motion.scale[10])
+    q1 = q0.copy()
+    q1[7 + body.joint_names.index(joint)] += np.radians(20.0)
+    renderer = Renderer(body, RenderOptions(noise_sigma=0.0, jpeg_quality=0, texture_contrast=0.0))
+    before, after = (pyramid(renderer.render(q, s), 1)[0] for q in (q0, q1))
+    c0, r0 = body.part_poses(q0)
+    c1, r1 = body.part_poses(q1)
+    semi = np.array([p.semi_axes for p in body.parts])
+    ras = rasterize(Camera(320, 240, s), c0, r0, semi)
+    k = [p.name for p in body.parts].index(part)
+    rows, cols = np.nonzero(cv2.erode((ras.part_id == k).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0)
+    local = (ras.points[rows, cols] - c0[k]) @ r0[k]  # the part's own frame [m]
+    moved = local @ r1[k].T + c1[k]
+    seen = after.sample(np.column_stack([s * moved[:, 0] + 160, s * moved[:, 1] + 120]))[0][:, 0]
+    value = before.stack[rows, cols, 0].astype(np.float64)
+    normal = local / body.parts[k].semi_axes**2  # the quadric's gradient, in the ellipsoid's frame
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    then, now = normal @ r0[k].T, normal @ r1[k].T
+    unlit = np.sqrt(np.mean((seen - value) ** 2))
+    lit = np.sqrt(np.mean((seen - relit(value, then, now, renderer.light)) ** 2))
+    assert unlit > 3.0  # the roll does change the shading the part shows
+    assert lit < unlit / 3

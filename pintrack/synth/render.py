@@ -53,6 +53,7 @@ class RenderOptions:
 
 
 _CELL = 0.01  # texture grid spacing [m]
+_AMBIENT, _DIFFUSE = 0.45, 0.75  # the shading's ambient and diffuse terms (a part's brightness factor)
 
 
 class Renderer:
@@ -87,6 +88,16 @@ class Renderer:
         light = np.array([-0.35, -0.55, -0.75])
         self._light = light / np.linalg.norm(light)
 
+    @property
+    def light(self) -> NDArray[np.float64]:
+        """(3,) float64 the shading's light as :mod:`pintrack.lighting` writes one (camera frame).
+
+        The renderer's shading is ``ambient + diffuse * max(n . l, 0)``, which is the ambient times
+        ``1 + max(n . light, 0)`` with ``light = l * diffuse / ambient``: what the tracker's light would be
+        if it fitted the renderer's exactly.
+        """
+        return np.asarray(self._light * (_DIFFUSE / _AMBIENT), dtype=np.float64)
+
     def render(self, q: NDArray[np.float64], scale_px_per_m: float, frame_index: int = 0) -> NDArray[np.uint8]:
         """One frame.
 
@@ -119,7 +130,7 @@ class Renderer:
             if o.shading:
                 normal = (rots[k] @ ((e / part.semi_axes).T)).T
                 normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-                shade = 0.45 + 0.75 * np.maximum(normal @ self._light, 0.0)
+                shade = _AMBIENT + _DIFFUSE * np.maximum(normal @ self._light, 0.0)
             else:
                 shade = np.ones(len(pts))
             img[sel] = (albedo * shade)[:, None] * self._tint[k][None, :]
