@@ -214,6 +214,7 @@ def normal_equations(
     scale_px_per_m: float,
     weights: NDArray[np.float64],
     residual: NDArray[np.float64],
+    relight: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``J^T W J`` and ``J^T W r`` of the rows of :func:`constraint_rows` (same arguments), without forming J.
 
@@ -229,12 +230,14 @@ def normal_equations(
         scale_px_per_m: the level's scale s [px/m].
         weights: (N,) weight of each row.
         residual: (N,) residual of each row [grey].
+        relight: the relit template's turn rates for the first rows (see :func:`pintrack.kernels.part_grams`),
+            or None.
 
     Returns:
         (n, n) float64 normal matrix and (n,) float64 gradient vector.
     """
     n = motion.linear.shape[0]
-    gram, rhs = part_grams(points, grad, weights, residual, part, motion.active.shape[0], scale_px_per_m)
+    gram, rhs = part_grams(points, grad, weights, residual, part, motion.active.shape[0], scale_px_per_m, relight)
     maps = _feature_maps(motion)
     flat = maps.reshape(-1, n)  # (P * 6, n): sum_k T_k^T M_k is one product of the stacked blocks
     return flat.T @ np.matmul(gram, maps).reshape(-1, n), flat.T @ rhs.reshape(-1)

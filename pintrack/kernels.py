@@ -282,7 +282,7 @@ def robust_sums(
 
 @njit(cache=True, nogil=True)
 def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_parts: int,
-           scale: float) -> Any:  # pragma: no cover
+           scale: float, normal: Any, frames: Any, light: Any, coef: Any, n_lit: int) -> Any:  # pragma: no cover
     gram = np.zeros((n_parts, 6, 6))
     rhs = np.zeros((n_parts, 6))
     f = np.empty(6)
@@ -299,6 +299,18 @@ def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_
         f[4] = scale * (ix * z)
         f[5] = scale * (iy * x - ix * y)
         k = part[i]
+        if i < n_lit and coef[i] != 0.0:
+            # the relit template's turn rate (pintrack.lighting.relit_turn_rate) times coef: the normal now
+            # is the joint-frame normal carried by the part's frame, and only its lit side changes
+            fk = frames[k]
+            nx = normal[i, 0] * fk[0, 0] + normal[i, 1] * fk[1, 0] + normal[i, 2] * fk[2, 0]
+            ny = normal[i, 0] * fk[0, 1] + normal[i, 1] * fk[1, 1] + normal[i, 2] * fk[2, 1]
+            nz = normal[i, 0] * fk[0, 2] + normal[i, 1] * fk[1, 2] + normal[i, 2] * fk[2, 2]
+            if nx * light[0] + ny * light[1] + nz * light[2] > 0.0:
+                c = coef[i]
+                f[3] += c * (ny * light[2] - nz * light[1])
+                f[4] += c * (nz * light[0] - nx * light[2])
+                f[5] += c * (nx * light[1] - ny * light[0])
         wr = w * residual[i]
         for a in range(6):
             wa = w * f[a]
@@ -315,6 +327,7 @@ def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_
 def part_grams(
     points: NDArray[np.float64], gradient: NDArray[np.floating], weight: NDArray[np.float64],
     residual: NDArray[np.float64], part: NDArray[np.intp], n_parts: int, scale_px_per_m: float,
+    relight: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Per part, ``G^T W G`` and ``G^T W r`` of the pixels' six features (``constraints.normal_equations``).
 
@@ -329,14 +342,24 @@ def part_grams(
         part: (N,) int their parts.
         n_parts: P.
         scale_px_per_m: the level's scale s [px/m].
+        relight: or None; else ``(normal, frames, light, coef)``: the first M pixels' (M, 3) joint-frame unit
+            normals, the (P, 4, 3) joint frames (``pintrack.tracker._Frames``), the (3,) light, and (M,)
+            factors [grey]. Each of those pixels' rotation features gains ``coef`` times the relit turn rate
+            without its value and shading factor, ``[n . light > 0] (n x light)`` with n its normal now:
+            the residual's change with its part's turn that the image gradient does not give.
 
     Returns:
         (P, 6, 6) float64 Gram matrices and (P, 6) float64 right-hand sides.
     """
+    if relight is None:
+        normal, frames, light, coef = np.zeros((0, 3)), np.zeros((1, 4, 3)), np.zeros(3), np.zeros(0)
+    else:
+        normal, frames, light, coef = (np.ascontiguousarray(a, dtype=np.float64) for a in relight)
     gram, rhs = _grams(np.ascontiguousarray(points, dtype=np.float64),
                        np.ascontiguousarray(gradient, dtype=np.float64),
                        np.ascontiguousarray(weight, dtype=np.float64),
-                       np.ascontiguousarray(residual, dtype=np.float64), part, n_parts, float(scale_px_per_m))
+                       np.ascontiguousarray(residual, dtype=np.float64), part, n_parts, float(scale_px_per_m),
+                       normal, frames, light, coef, len(coef))
     return gram, rhs
 
 

@@ -47,6 +47,23 @@ def relit(value: NDArray[np.float64], normal_then: NDArray[np.float64], normal_n
     return value * shading(normal_now, light) / shading(normal_then, light)
 
 
+def relit_turn_rate(value: NDArray[np.float64], normal_then: NDArray[np.float64], normal_now: NDArray[np.float64],
+                    light: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(N, 3) float64 how :func:`relit` brightness changes as each point's part turns [grey/rad].
+
+    A turn by the small rotation vector w moves a normal n by w x n, so n . light by w . (n x light): the
+    relit brightness changes by ``value / S(n then) * [n now . light > 0] * (n now x light) . w``.
+
+    Args:
+        value: (N,) template brightness [grey].
+        normal_then: (N, 3) unit normals when the template was taken (camera frame).
+        normal_now: (N, 3) unit normals now (camera frame).
+        light: (3,) the light (camera frame, see :func:`shading`).
+    """
+    lit = (normal_now @ light > 0.0) / shading(normal_then, light)
+    return np.asarray((value * lit)[:, None] * np.cross(normal_now, light), dtype=np.float64)
+
+
 def light_step(value: NDArray[np.float64], normal_then: NDArray[np.float64], normal_now: NDArray[np.float64],
                light: NDArray[np.float64], prior: NDArray[np.float64], gain: NDArray[np.float64],
                bias: NDArray[np.float64], frame: NDArray[np.float64], weight: NDArray[np.float64],
@@ -89,3 +106,52 @@ def light_step(value: NDArray[np.float64], normal_then: NDArray[np.float64], nor
     new = light + np.linalg.solve(hess, jac.T @ (w * residual) - lam * (light - prior))
     strength = float(np.linalg.norm(new))
     return new * (MAX_LIGHT / strength) if strength > MAX_LIGHT else new
+
+
+def light_from_shading(value: NDArray[np.float64], normal: NDArray[np.float64], part: NDArray[np.intp],
+                       weight: NDArray[np.float64], n_parts: int, steps: int = 60) -> NDArray[np.float64]:
+    """The light that best explains one image's shading across the parts, each part of its own albedo.
+
+    Fits ``value ~ a_k (1 + max(n . light, 0))`` by robust Gauss-Newton on the light, each part's albedo
+    ``a_k`` refitted in closed form before each step (Cauchy weights at 2.385 times the residuals' robust
+    scale, so a part's texture counts as noise about its shading). From no light the first step takes the
+    lit side's slope everywhere, as :func:`light_step` does. Why: the light :func:`light_step` fits from frame
+    to frame starts at none and learns only from normals that turn, slowly; a limb that rolls under a light
+    the tracker does not know keeps its shading where it was in the image, which holds the roll back.
+
+    Args:
+        value: (N,) the image's brightness at the parts' pixels [grey].
+        normal: (N, 3) their outward unit normals (camera frame).
+        part: (N,) their parts.
+        weight: (N,) per-pixel weights (0: not seen).
+        n_parts: P.
+        steps: at most this many Gauss-Newton steps (the albedo refitted between them makes each short of
+            the whole way: about forty are needed from no light), fewer once a step moves the light by
+            under 1e-4.
+
+    Returns:
+        (3,) float64 the camera-frame light (see :func:`shading`), its strength at most :data:`MAX_LIGHT`.
+    """
+    light = np.zeros(3)
+    robust = np.ones(len(value))
+    for _ in range(steps):
+        dot = normal @ light
+        s = 1.0 + np.maximum(dot, 0.0)
+        w = weight * robust
+        albedo = np.bincount(part, w * value * s, n_parts) / np.maximum(np.bincount(part, w * s * s, n_parts), 1e-9)
+        a = albedo[part]
+        residual = value - a * s
+        seen = weight > 0
+        scale = 2.385 * max(1.4826 * float(np.median(np.abs(residual[seen]))) if np.any(seen) else 1.0, 1.0)
+        robust = 1.0 / (1.0 + (residual / scale) ** 2)
+        w = weight * robust
+        jac = (a * (dot >= 0.0))[:, None] * normal  # d(a s)/d light, the lit side's slope at the kink
+        hess = (jac * w[:, None]).T @ jac + 1e-6 * max(float(np.sum(w)), 1.0) * np.eye(3)
+        step = np.linalg.solve(hess, jac.T @ (w * residual))
+        light = light + step
+        strength = float(np.linalg.norm(light))
+        if strength > MAX_LIGHT:
+            light *= MAX_LIGHT / strength
+        if float(np.linalg.norm(step)) < 1e-4:
+            break
+    return light

@@ -76,6 +76,21 @@ class TrackerOptions:
             4-15, which played no part in it, 2.60 -> 2.50; BENCHMARKS.md).
         template_gradient: use the template's gradient at its own pixel (the paper's single linear system)
             instead of the warped current frame's.
+        relight_jacobian: the normal equations take in how the relit template's brightness changes as a
+            part turns under the light (:func:`pintrack.lighting.relit_turn_rate`), not only the image's
+            gradient: the linearisation of the cost the solve judges its steps by. Without it a limb rolling
+            under a known light is stepped as if its shading stayed put, and its roll jumps (a forearm's
+            pronation 26 degrees in one frame of Tai Chi, given the renderer's light).
+        first_light: the light starts at the one that best explains the first frame's shading across the
+            parts (:func:`pintrack.lighting.light_from_shading`) instead of at none, from which the frame-to-
+            frame fit learnt it too slowly (a fifth of the renderer's strength after 20 frames), while the
+            shading it did not relight held a rolling limb back. With ``relight_jacobian`` (each alone did
+            worse), on the held-out seeds 40-52 (52 renderings): the geometric mean of the medians 1.55 ->
+            1.37 px (lower on 31, higher on 21), the mean worst frame 8.79 -> 8.00 px, 131_01 within the
+            core issue's bars on 4 renderings of 13 (2 before), Tai Chi's mean worst frame 2.41 -> 1.20 px,
+            the shoulders' rotation 9.7 / 5.2 -> 5.2 / 3.6 degrees and the elbows' pronation 17.1 / 14.8 ->
+            12.7 / 12.1; 131_02 did worse (mean worst frame 7.47 -> 8.92). Not in :meth:`flow`: on the
+            real clips that preset did worse with both (BENCHMARKS.md, "A light from the first frame").
         max_points: at most this many template pixels per level and template (a fixed-seed subset).
         damping: Levenberg-Marquardt damping, relative to the diagonal of the normal matrix.
         min_facing: template pixels whose surface normal faces the camera less than this are left out.
@@ -328,6 +343,8 @@ class TrackerOptions:
     light_ridge: float = 100.0
     gain_range: tuple[float, float] = (0.7, 1 / 0.7)
     template_gradient: bool = False
+    relight_jacobian: bool = True
+    first_light: bool = True
     max_points: int = 5000
     damping: float = 1e-3
     min_facing: float = 0.25
@@ -441,7 +458,7 @@ class TrackerOptions:
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
                    recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True, colour_skin=True,
-                   colour_judge=0.5, sweep_from_elbow=True)
+                   colour_judge=0.5, sweep_from_elbow=True, first_light=False, relight_jacobian=False)
 
     @classmethod
     def fast(cls) -> TrackerOptions:

@@ -31,7 +31,7 @@ from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
 from pintrack.kernels import outside_rows, photometric_residuals, robust_sums
-from pintrack.lighting import light_step
+from pintrack.lighting import light_from_shading, light_step, shading
 from pintrack.options import DEFAULT_SWEEP_PARTS, TrackerOptions
 from pintrack.pose import Pose, apply_step
 from pintrack.raster import Raster, interior_mask, rasterize
@@ -118,6 +118,9 @@ class _Linearisation(NamedTuple):
     residual: NDArray[np.float64]  # (N,) [grey; level px on the silhouette term's rows]
     evidence: NDArray[np.float64]  # (P,) robust weight summed per part
     level: int
+    # the relit template's turn rates (pintrack.kernels.part_grams): (M, 3) joint-frame normals of the first M
+    # rows, the joint frames, the light and (M,) factors -gain * value / S(n then) [grey]; or None
+    relight: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
 
 
 class _Evaluation(NamedTuple):
@@ -384,6 +387,10 @@ class Tracker:
                 self._keys = [self._template(pyr[lv], lv, self.pose) for lv in range(levels)]
             if opts.colour_weight > 0 and arr.ndim == 3:
                 self._colour = self._colour_model(arr)
+            if opts.first_light and opts.lighting and opts.photometric:
+                tpl = self._keys[0] if self._keys is not None else self._template(pyr[0], 0, self.pose)
+                self._light = light_from_shading(tpl.value, tpl.normal_cam, tpl.part, tpl.weight,
+                                                 len(self.body.parts))
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
         pose = self.pose
         self._frame = arr if self._colour is not None else None
@@ -1095,7 +1102,13 @@ class Tracker:
             res, w, 2.385 * np.asarray(sigmas) if opts.robust else None, tpl.source, tpl.part, n_parts)
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
         g = tpl.grad if opts.template_gradient else samp_grad
-        lin = _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level)
+        relight = None
+        if light is not None and opts.relight_jacobian and np.any(light):
+            # the residual is seen - gain * relit + offset: its turn rate is the relit brightness's
+            # (pintrack.lighting.relit_turn_rate) times -gain, summed into the normal equations per pixel
+            coef = -tpl.gain[tpl.group] * tpl.value / shading(tpl.normal_cam, light)
+            relight = (tpl.normal, frames, light, coef)
+        lin = _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level, relight)
         if self._outside is not None:
             outside_cost, part_outside, lin = self._outside_rows(lin, cam, tpl.source == 0, w)
             cost, part_cost = cost + outside_cost, part_cost + part_outside
@@ -1145,7 +1158,7 @@ class Tracker:
         """
         opts, motion = self.options, lin.motion
         hess, grad = normal_equations(motion, lin.points, lin.part, lin.gradient, cam.scale_px_per_m,
-                                      lin.weight, lin.residual)
+                                      lin.weight, lin.residual, lin.relight)
         if opts.prior_pixels > 0:
             hess += self._prior(motion, cam, lin.frames)
         seen = (motion.active * lin.evidence[:, None]).sum(axis=0)

@@ -105,8 +105,10 @@ def test_a_hand_swung_beyond_the_solves_reach_on_plain_clothes_is_found_by_its_c
     for weight in (0.0, 1.0):
         errors = []
         for seed in range(8):
+            # the light as the flow preset, which the colour terms serve, starts it: at none (with the light
+            # fitted to the first frame's shading the colour finds the hand on 4 seeds of 8)
             tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])),
-                              TrackerOptions(colour_weight=weight, seed=seed))
+                              TrackerOptions(colour_weight=weight, seed=seed, first_light=False))
             tracker.step(video[0])
             assert (tracker._colour is not None) == (weight > 0)
             tracker._index, tracker._frame = 1, video[1]  # as the step to frame 1 leaves them before its search
@@ -153,7 +155,10 @@ def test_a_forearm_brought_across_is_found_from_the_elbow_that_stays(body):
     for from_elbow in (True, False):
         hand_off[from_elbow], elbow_off[from_elbow] = [], []
         for seed in range(6):
-            tracker = Tracker(body, Pose(motion.q[0], scale), TrackerOptions(colour_weight=1.0, seed=seed))
+            # the light at none, as the flow preset (which searches from the elbow) starts it; with the light
+            # fitted to the first frame's shading one seed of six leaves the hand 17 px off
+            tracker = Tracker(body, Pose(motion.q[0], scale),
+                              TrackerOptions(colour_weight=1.0, seed=seed, first_light=False))
             tracker.step(video[0])
             tracker._index, tracker._frame = 1, video[1]
             got = tracker._searched(pyramid(video[1], 1)[0], tracker.pose, [c], from_elbow=from_elbow).q

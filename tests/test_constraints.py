@@ -71,3 +71,20 @@ def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist, from_deg):
     mix = rng.permutation(len(part))
     hess_mixed, vec_mixed = normal_equations(mm, p0[mix], part[mix], grad[mix], 100.0, w[mix], r[mix])
     assert np.allclose(hess_mixed, hess) and np.allclose(vec_mixed, vec)
+    # the relit template's turn rate (its brightness's change as its part turns under the light) adds to
+    # each of the first rows that rate times the part's angular velocity per parameter
+    from scipy.spatial.transform import Rotation
+
+    n_parts, n_lit = mm.active.shape[0], len(part) - 5  # the last rows without (as the silhouette term's)
+    frames = np.concatenate([Rotation.random(n_parts, random_state=3).as_matrix().transpose(0, 2, 1),
+                             np.zeros((n_parts, 1, 3))], axis=1)
+    normal = rng.normal(size=(n_lit, 3))
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    light, coef = np.array([-0.5, -0.8, -1.1]), rng.uniform(-150.0, -50.0, n_lit)
+    now = np.einsum("ni,nij->nj", normal, frames[part[:n_lit], :3])
+    angular = np.zeros((len(part), 3))
+    angular[:n_lit] = (coef * (now @ light > 0))[:, None] * np.cross(now, light)
+    turned = rows + np.einsum("nc,ncj->nj", angular, mm.angular.T[None, :, :] * mm.active[part][:, None, :])
+    hess_turn, vec_turn = normal_equations(mm, p0, part, grad, 100.0, w, r, (normal, frames, light, coef))
+    assert np.allclose(hess_turn, (turned * w[:, None]).T @ turned)
+    assert np.allclose(vec_turn, (turned * w[:, None]).T @ r)

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from pintrack.lighting import MAX_LIGHT, light_step, relit, shading
+from pintrack.lighting import MAX_LIGHT, light_from_shading, light_step, relit, relit_turn_rate, shading
 
 
 def _unit(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -112,3 +112,31 @@ def test_the_renderers_light_relights_a_rolled_limb_as_the_renderer_shades_it(bo
     lit = np.sqrt(np.mean((seen - relit(value, then, now, renderer.light)) ** 2))
     assert unlit > 3.0  # the roll does change the shading the part shows
     assert lit < unlit / 3
+
+
+def test_the_relit_brightness_turns_at_the_rate_finite_differences_give():
+    from scipy.spatial.transform import Rotation
+
+    value, then, now = _turned(5, 400, 30.0)
+    light = np.array([0.4, -0.9, -0.6])
+    rate = relit_turn_rate(value, then, now, light)
+    for axis in np.eye(3):
+        h = 1e-6
+        turned = now @ Rotation.from_rotvec(h * axis).as_matrix().T
+        numeric = (relit(value, then, turned, light) - relit(value, then, now, light)) / h
+        kept = np.abs(now @ light) > 1e-3  # away from the shadow's edge, where the rate jumps
+        assert np.allclose(rate[kept] @ axis, numeric[kept], rtol=1e-4, atol=1e-3)
+
+
+def test_one_images_shading_across_parts_of_unknown_albedo_gives_its_light():
+    rng = np.random.default_rng(8)
+    normal = _unit(rng, 3000)
+    normal[:, 2] = -np.abs(normal[:, 2])  # the half that faces the camera
+    part = np.sort(rng.integers(0, 6, 3000))
+    albedo = rng.uniform(60, 160, 6)
+    light = np.array([-0.6, -0.9, -1.2])
+    texture = 1.0 + 0.15 * rng.normal(size=3000)
+    value = albedo[part] * texture * shading(normal, light)
+    fitted = light_from_shading(value, normal, part, np.ones(3000), 6)
+    assert np.linalg.norm(fitted - light) < 0.05 * np.linalg.norm(light)
+    assert np.allclose(light_from_shading(albedo[part] * texture, normal, part, np.ones(3000), 6), 0.0, atol=0.1)

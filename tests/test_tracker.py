@@ -109,6 +109,12 @@ def test_tracking_through_the_shoulder_singularity(body):
     assert err.px.max() < 3.0
 
 
+# The light fitted to the first frame's shading, with its turn rate in the normal equations, catches the
+# fast kick below with the plain solve and brings back an arm set 60 degrees off; the restarts and the sweep
+# are tested where the solve alone does not, with the light learnt from the frames as before.
+_LIGHT_FROM_FRAMES = {"first_light": False, "relight_jacobian": False}
+
+
 def _kick(body: Body, n: int, deg_per_frame: float) -> Motion:
     """Tai Chi with the left knee bending at a constant, fast rate from frame 2 on (clipped at its limit)."""
     m = taichi_motion(body, n)
@@ -121,10 +127,19 @@ def _kick(body: Body, n: int, deg_per_frame: float) -> Motion:
 @pytest.mark.parametrize("restarts", [("velocity",), ("velocity", "flow")])
 def test_a_fast_limb_is_caught_by_the_restart_from_its_velocity(body, restarts):
     kick = _kick(body, 14, 18.0)  # the calf centre moves up to 7 px a frame, the ankle twice that
-    _, err = _track(body, kick, RenderOptions(), TrackerOptions(restarts=restarts))
-    _, stuck = _track(body, kick, RenderOptions(), TrackerOptions(restarts=()))
+    _, err = _track(body, kick, RenderOptions(), TrackerOptions(restarts=restarts, **_LIGHT_FROM_FRAMES))
+    _, stuck = _track(body, kick, RenderOptions(), TrackerOptions(restarts=(), **_LIGHT_FROM_FRAMES))
     assert err.px.max() < 1.0
     assert stuck.px[-1] > 1.5 * err.px[-1]
+
+
+def test_the_light_from_the_first_frame_catches_a_fast_kick_that_the_learnt_light_loses(body):
+    kick = _kick(body, 14, 18.0)
+    _, lit = _track(body, kick, RenderOptions(), TrackerOptions(restarts=()))
+    _, learnt = _track(body, kick, RenderOptions(), TrackerOptions(restarts=(), **_LIGHT_FROM_FRAMES))
+    assert TrackerOptions().first_light and TrackerOptions().relight_jacobian
+    assert lit.px.max() < 1.0
+    assert learnt.px[-1] > 1.5 * lit.px[-1]
 
 
 def test_the_plain_flow_restart_fits_the_frames_one_dense_flow_without_weights(body, monkeypatch):
@@ -169,8 +184,8 @@ def test_a_restart_takes_each_limb_from_the_solution_that_fits_it(body, monkeypa
         return Pose(body.clip(q), float(kick.scale[self._index]))
 
     monkeypatch.setattr(Tracker, "_extrapolated", knee_right_arm_off)
-    _, err = _track(body, kick, RenderOptions())
-    _, whole = _track(body, kick, RenderOptions(), TrackerOptions(restart_chains=False))
+    _, err = _track(body, kick, RenderOptions(), TrackerOptions(**_LIGHT_FROM_FRAMES))
+    _, whole = _track(body, kick, RenderOptions(), TrackerOptions(restart_chains=False, **_LIGHT_FROM_FRAMES))
     assert err.px.max() < 1.0
     assert whole.px[-1] > 2.0 * err.px[-1]
 
@@ -442,7 +457,8 @@ def test_a_limb_lost_where_the_background_test_cannot_see_it_is_found_by_the_swe
     render = RenderOptions(background_speed_px=0.0)
     arm = next(c for c in body.chains if c.name.startswith("left_shoulder"))
     idx = list(arm.q_index)
-    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(restarts=(), sweep_every=every))
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])),
+                      TrackerOptions(restarts=(), sweep_every=every, **_LIGHT_FROM_FRAMES))
     res = []
     for k, frame in enumerate(frames(body, m, render)):
         result = tracker.step(frame)
