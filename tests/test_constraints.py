@@ -5,6 +5,7 @@ from conftest import random_pose
 
 from pintrack.camera import Camera
 from pintrack.constraints import constraint_rows, motion_model, normal_equations, pixel_flow
+from pintrack.lighting import relit_turn_rate
 from pintrack.pose import Pose, apply_step
 from pintrack.reparam import reparametrised
 
@@ -83,7 +84,8 @@ def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist, from_deg):
     light, coef = np.array([-0.5, -0.8, -1.1]), rng.uniform(-150.0, -50.0, n_lit)
     now = np.einsum("ni,nij->nj", normal, frames[part[:n_lit], :3])
     angular = np.zeros((len(part), 3))
-    angular[:n_lit] = (coef * (now @ light > 0))[:, None] * np.cross(now, light)
+    # the turn rate finite differences check (test_lighting), with coef for the value and no shading then
+    angular[:n_lit] = relit_turn_rate(coef, np.zeros((n_lit, 3)), now, light)
     turned = rows + np.einsum("nc,ncj->nj", angular, mm.angular.T[None, :, :] * mm.active[part][:, None, :])
     hess_turn, vec_turn = normal_equations(mm, p0, part, grad, 100.0, w, r, (normal, frames, light, coef))
     assert np.allclose(hess_turn, (turned * w[:, None]).T @ turned)
