@@ -89,8 +89,12 @@ class TrackerOptions:
             1.37 px (lower on 31, higher on 21), the mean worst frame 8.79 -> 8.00 px, 131_01 within the
             core issue's bars on 4 renderings of 13 (2 before), Tai Chi's mean worst frame 2.41 -> 1.20 px,
             the shoulders' rotation 9.7 / 5.2 -> 5.2 / 3.6 degrees and the elbows' pronation 17.1 / 14.8 ->
-            12.7 / 12.1; 131_02 did worse (mean worst frame 7.47 -> 8.92). Not in :meth:`flow`: on the
-            real clips that preset did worse with both (BENCHMARKS.md, "A light from the first frame").
+            12.7 / 12.1; 131_02 did worse (mean worst frame 7.47 -> 8.92). Not the default: over 300
+            frames (issue 3's 25 rows at 320x240) the geometric mean of the medians went 2.78 -> 3.51 px
+            (lower on 11, higher on 14; Tai Chi clean 0.69 -> 5.03), and ``make demo``'s 120 frames 1.20 /
+            4.12 -> 2.08 / 12.16 px, as for the other options better over 90 frames and worse over long
+            runs. The flow preset did worse with both on the real clips (BENCHMARKS.md, "A light fitted to
+            the first frame's shading").
         max_points: at most this many template pixels per level and template (a fixed-seed subset).
         damping: Levenberg-Marquardt damping, relative to the diagonal of the normal matrix.
         min_facing: template pixels whose surface normal faces the camera less than this are left out.
@@ -343,8 +347,8 @@ class TrackerOptions:
     light_ridge: float = 100.0
     gain_range: tuple[float, float] = (0.7, 1 / 0.7)
     template_gradient: bool = False
-    relight_jacobian: bool = True
-    first_light: bool = True
+    relight_jacobian: bool = False
+    first_light: bool = False
     max_points: int = 5000
     damping: float = 1e-3
     min_facing: float = 0.25

@@ -106,7 +106,7 @@ def test_a_hand_swung_beyond_the_solves_reach_on_plain_clothes_is_found_by_its_c
         errors = []
         for seed in range(8):
             # the light as the flow preset, which the colour terms serve, starts it: at none (with the light
-            # fitted to the first frame's shading the colour finds the hand on 4 seeds of 8)
+            # fitted to the first frame's shading, an option, the colour finds the hand on 4 seeds of 8)
             tracker = Tracker(body, Pose(motion.q[0], float(motion.scale[0])),
                               TrackerOptions(colour_weight=weight, seed=seed, first_light=False))
             tracker.step(video[0])
@@ -156,7 +156,7 @@ def test_a_forearm_brought_across_is_found_from_the_elbow_that_stays(body):
         hand_off[from_elbow], elbow_off[from_elbow] = [], []
         for seed in range(6):
             # the light at none, as the flow preset (which searches from the elbow) starts it; with the light
-            # fitted to the first frame's shading one seed of six leaves the hand 17 px off
+            # fitted to the first frame's shading (an option) one seed of six leaves the hand 17 px off
             tracker = Tracker(body, Pose(motion.q[0], scale),
                               TrackerOptions(colour_weight=1.0, seed=seed, first_light=False))
             tracker.step(video[0])

@@ -109,9 +109,10 @@ def test_tracking_through_the_shoulder_singularity(body):
     assert err.px.max() < 3.0
 
 
-# The light fitted to the first frame's shading, with its turn rate in the normal equations, catches the
-# fast kick below with the plain solve and brings back an arm set 60 degrees off; the restarts and the sweep
-# are tested where the solve alone does not, with the light learnt from the frames as before.
+# The light fitted to the first frame's shading, with its turn rate in the normal equations (options, not
+# the default), catches the fast kick below with the plain solve and brings back an arm set 60 degrees off;
+# the restarts and the sweep are tested with the light learnt from the frames, the default, named here so
+# that a change of default cannot make their scenarios moot unseen.
 _LIGHT_FROM_FRAMES = {"first_light": False, "relight_jacobian": False}
 
 
@@ -135,9 +136,9 @@ def test_a_fast_limb_is_caught_by_the_restart_from_its_velocity(body, restarts):
 
 def test_the_light_from_the_first_frame_catches_a_fast_kick_that_the_learnt_light_loses(body):
     kick = _kick(body, 14, 18.0)
-    _, lit = _track(body, kick, RenderOptions(), TrackerOptions(restarts=()))
+    options = TrackerOptions(restarts=(), first_light=True, relight_jacobian=True)
+    _, lit = _track(body, kick, RenderOptions(), options)
     _, learnt = _track(body, kick, RenderOptions(), TrackerOptions(restarts=(), **_LIGHT_FROM_FRAMES))
-    assert TrackerOptions().first_light and TrackerOptions().relight_jacobian
     assert lit.px.max() < 1.0
     assert learnt.px[-1] > 1.5 * lit.px[-1]
 
