@@ -134,6 +134,7 @@ def light_from_shading(value: NDArray[np.float64], normal: NDArray[np.float64], 
     """
     light = np.zeros(3)
     robust = np.ones(len(value))
+    seen = weight > 0
     for _ in range(steps):
         dot = normal @ light
         s = 1.0 + np.maximum(dot, 0.0)
@@ -141,7 +142,6 @@ def light_from_shading(value: NDArray[np.float64], normal: NDArray[np.float64], 
         albedo = np.bincount(part, w * value * s, n_parts) / np.maximum(np.bincount(part, w * s * s, n_parts), 1e-9)
         a = albedo[part]
         residual = value - a * s
-        seen = weight > 0
         scale = 2.385 * max(1.4826 * float(np.median(np.abs(residual[seen]))) if np.any(seen) else 1.0, 1.0)
         robust = 1.0 / (1.0 + (residual / scale) ** 2)
         w = weight * robust

@@ -86,8 +86,8 @@ class TrackerOptions:
             frame fit learnt it too slowly (a fifth of the renderer's strength after 20 frames), while the
             shading it did not relight held a rolling limb back. With ``relight_jacobian`` (each alone did
             worse), on the held-out seeds 40-52 (52 renderings): the geometric mean of the medians 1.55 ->
-            1.37 px (lower on 31, higher on 21), the mean worst frame 8.79 -> 8.00 px, 131_01 within the
-            core issue's bars on 4 renderings of 13 (2 before), Tai Chi's mean worst frame 2.41 -> 1.20 px,
+            1.37 px (lower on 31, higher on 21), the mean worst frame 8.79 -> 8.25 px, 131_01 within 10 px
+            on 5 renderings of 13 (2 without), Tai Chi's mean worst frame 2.41 -> 1.20 px,
             the shoulders' rotation 9.7 / 5.2 -> 5.2 / 3.6 degrees and the elbows' pronation 17.1 / 14.8 ->
             12.7 / 12.1; 131_02 did worse (mean worst frame 7.47 -> 8.92). Not the default: over 300
             frames (issue 3's 25 rows at 320x240) the geometric mean of the medians went 2.78 -> 3.51 px
@@ -462,7 +462,7 @@ class TrackerOptions:
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
                    recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True, colour_skin=True,
-                   colour_judge=0.5, sweep_from_elbow=True, first_light=False, relight_jacobian=False)
+                   colour_judge=0.5, sweep_from_elbow=True)
 
     @classmethod
     def fast(cls) -> TrackerOptions:
