@@ -27,7 +27,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from pintrack.body import Body
-from pintrack.kernels import part_grams
+from pintrack.kernels import Rows, part_grams
 from pintrack.reparam import reparametrised
 
 N_ROOT = 6  # d log s, vx, vy, wx, wy, wz
@@ -215,6 +215,7 @@ def normal_equations(
     weights: NDArray[np.float64],
     residual: NDArray[np.float64],
     relight: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
+    extra: Rows | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``J^T W J`` and ``J^T W r`` of the rows of :func:`constraint_rows` (same arguments), without forming J.
 
@@ -232,12 +233,14 @@ def normal_equations(
         residual: (N,) residual of each row [grey].
         relight: the relit template's turn rates for the first rows (see :func:`pintrack.kernels.part_grams`),
             or None.
+        extra: more rows at some of the points (:class:`pintrack.kernels.Rows`: the silhouette term's), or None.
 
     Returns:
         (n, n) float64 normal matrix and (n,) float64 gradient vector.
     """
     n = motion.linear.shape[0]
-    gram, rhs = part_grams(points, grad, weights, residual, part, motion.active.shape[0], scale_px_per_m, relight)
+    gram, rhs = part_grams(points, grad, weights, residual, part, motion.active.shape[0], scale_px_per_m, relight,
+                           extra)
     maps = _feature_maps(motion)
     flat = maps.reshape(-1, n)  # (P * 6, n): sum_k T_k^T M_k is one product of the stacked blocks
     return flat.T @ np.matmul(gram, maps).reshape(-1, n), flat.T @ rhs.reshape(-1)

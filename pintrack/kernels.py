@@ -21,7 +21,7 @@ wrappers took it half a minute to compile.
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -30,6 +30,25 @@ from numpy.typing import NDArray
 # the brightness fit's ridge towards gain 1 [grey^2] (keeps flat, textureless parts from fitting an arbitrary
 # gain), and the least weight a part's pixels must sum to before it is fitted at all
 _GAIN_RIDGE, _MIN_FIT_WEIGHT = 4.0, 20.0
+
+
+class Rows(NamedTuple):
+    """More rows of the normal equations at some of a template's pixels (the silhouette term's).
+
+    Attributes:
+        pixel: (M,) int the pixels' indices in the template.
+        gradient: (M, 2) float64 the rows' image gradient [per level px].
+        weight: (M,) float64 their weights.
+        residual: (M,) float64 their residuals.
+    """
+
+    pixel: NDArray[np.intp]
+    gradient: NDArray[np.float64]
+    weight: NDArray[np.float64]
+    residual: NDArray[np.float64]
+
+
+_NO_ROWS = Rows(np.zeros(0, dtype=np.intp), np.zeros((0, 2)), np.zeros(0), np.zeros(0))
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -282,15 +301,23 @@ def robust_sums(
 
 @njit(cache=True, nogil=True)
 def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_parts: int,
-           scale: float, normal: Any, frames: Any, light: Any, coef: Any, n_lit: int) -> Any:  # pragma: no cover
+           scale: float, normal: Any, frames: Any, light: Any, coef: Any, n_lit: int, extra_index: Any,
+           extra_gradient: Any, extra_weight: Any, extra_residual: Any) -> Any:  # pragma: no cover
     gram = np.zeros((n_parts, 6, 6))
     rhs = np.zeros((n_parts, 6))
     f = np.empty(6)
-    for i in range(points.shape[0]):
-        w = weight[i]
+    n = points.shape[0]
+    # the extra rows come after the pixels' own, in the order a concatenation would put them
+    for t in range(n + extra_index.shape[0]):
+        if t < n:
+            i = t
+            w, r, ix, iy = weight[i], residual[i], gradient[i, 0], gradient[i, 1]
+        else:
+            j = t - n
+            i = extra_index[j]
+            w, r, ix, iy = extra_weight[j], extra_residual[j], extra_gradient[j, 0], extra_gradient[j, 1]
         if w == 0.0:
             continue
-        ix, iy = gradient[i, 0], gradient[i, 1]
         x, y, z = points[i, 0], points[i, 1], points[i, 2]
         f[0] = scale * (ix * x + iy * y)
         f[1] = scale * ix
@@ -299,7 +326,7 @@ def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_
         f[4] = scale * (ix * z)
         f[5] = scale * (iy * x - ix * y)
         k = part[i]
-        if i < n_lit and coef[i] != 0.0:
+        if t < n_lit and coef[t] != 0.0:
             # the relit template's turn rate (pintrack.lighting.relit_turn_rate) times coef: the normal now
             # is the joint-frame normal carried by the part's frame, and only its lit side changes
             fk = frames[k]
@@ -311,7 +338,7 @@ def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_
                 f[3] += c * (ny * light[2] - nz * light[1])
                 f[4] += c * (nz * light[0] - nx * light[2])
                 f[5] += c * (nx * light[1] - ny * light[0])
-        wr = w * residual[i]
+        wr = w * r
         for a in range(6):
             wa = w * f[a]
             rhs[k, a] += f[a] * wr
@@ -328,6 +355,7 @@ def part_grams(
     points: NDArray[np.float64], gradient: NDArray[np.floating], weight: NDArray[np.float64],
     residual: NDArray[np.float64], part: NDArray[np.intp], n_parts: int, scale_px_per_m: float,
     relight: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
+    extra: Rows | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Per part, ``G^T W G`` and ``G^T W r`` of the pixels' six features (``constraints.normal_equations``).
 
@@ -347,6 +375,8 @@ def part_grams(
             factors [grey]. Each of those pixels' rotation features gains ``coef`` times the relit turn rate
             without its value and shading factor, ``[n . light > 0] (n x light)`` with n its normal now:
             the residual's change with its part's turn that the image gradient does not give.
+        extra: or None; else more rows at some of the pixels (the silhouette term's, :func:`outside_rows`),
+            summed after the pixels' own as if concatenated to them: the same sums, without the copies.
 
     Returns:
         (P, 6, 6) float64 Gram matrices and (P, 6) float64 right-hand sides.
@@ -359,7 +389,7 @@ def part_grams(
                        np.ascontiguousarray(gradient, dtype=np.float64),
                        np.ascontiguousarray(weight, dtype=np.float64),
                        np.ascontiguousarray(residual, dtype=np.float64), part, n_parts, float(scale_px_per_m),
-                       normal, frames, light, coef, len(coef))
+                       normal, frames, light, coef, len(coef), *(_NO_ROWS if extra is None else extra))
     return gram, rhs
 
 

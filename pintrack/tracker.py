@@ -30,7 +30,7 @@ from pintrack.constraints import MotionModel, motion_model, normal_equations, pi
 from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
-from pintrack.kernels import outside_rows, photometric_residuals, robust_sums
+from pintrack.kernels import Rows, outside_rows, photometric_residuals, robust_sums
 from pintrack.lighting import light_from_shading, light_step, shading
 from pintrack.options import DEFAULT_SWEEP_PARTS, TrackerOptions
 from pintrack.pose import Pose, apply_step
@@ -121,6 +121,7 @@ class _Linearisation(NamedTuple):
     # the relit template's turn rates (pintrack.kernels.part_grams): (M, 3) joint-frame normals of the first M
     # rows, the joint frames, the light and (M,) factors -gain * value / S(n then) [grey]; or None
     relight: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
+    outside: Rows | None = None  # the silhouette term's rows (Tracker._outside_rows), summed after the pixels'
 
 
 class _Evaluation(NamedTuple):
@@ -158,10 +159,15 @@ class _Template:
     source: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     group: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))  # source * P + part
 
-    @property
+    @cached_property
     def n_sources(self) -> int:
-        """Number of templates merged into this one."""
+        """Number of templates merged into this one (kept: asked at every evaluation)."""
         return int(self.source.max()) + 1 if len(self.source) else 1
+
+    @cached_property
+    def of_last_frame(self) -> NDArray[np.bool_]:
+        """(N,) bool the pixels of source 0, the last frame's template (kept: asked at every evaluation)."""
+        return np.asarray(self.source == 0)
 
     @cached_property
     def local_h(self) -> NDArray[np.float64]:
@@ -1045,7 +1051,9 @@ class Tracker:
             if not opts.robust:  # the paper's plain solve: take the step as it comes
                 pose, ev, normal = trial, new, None
                 continue
-            moved = float(ev.cam.scale_px_per_m * np.max(np.linalg.norm((new.centres - ev.centres)[:, :2], axis=1)))
+            shift = (new.centres - ev.centres)[:, :2]
+            # the largest norm is the root of the largest square (the same sums as np.linalg.norm's, fewer calls)
+            moved = float(ev.cam.scale_px_per_m * np.sqrt(np.max(np.sum(shift * shift, axis=1))))
             if new.cost <= ev.cost:
                 pose, ev, normal = trial, new, None
                 lam = max(lam / 3, 1e-6)
@@ -1110,7 +1118,7 @@ class Tracker:
             relight = (tpl.normal, frames, light, coef)
         lin = _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level, relight)
         if self._outside is not None:
-            outside_cost, part_outside, lin = self._outside_rows(lin, cam, tpl.source == 0, w)
+            outside_cost, part_outside, lin = self._outside_rows(lin, cam, tpl.of_last_frame, w)
             cost, part_cost = cost + outside_cost, part_cost + part_outside
         return _Evaluation(cost, stats, cam, part_cost, key_sample, body.centres_in(placements), lin)
 
@@ -1141,12 +1149,7 @@ class Tracker:
         sel, gradient, robust_weight, distance, cost, part_cost = outside_rows(
             self._outside[lin.level].stack, lin.points, lin.part, rows, weight, cam.scale_px_per_m, cam.centre,
             self.options.foreground_weight, _OUTSIDE_SCALE_PX * 0.5**lin.level, len(self.body.parts))
-        lin = lin._replace(points=np.concatenate([lin.points, lin.points[sel]]),
-                           part=np.concatenate([lin.part, lin.part[sel]]),
-                           gradient=np.concatenate([lin.gradient, gradient]),
-                           weight=np.concatenate([lin.weight, robust_weight]),
-                           residual=np.concatenate([lin.residual, distance]))
-        return cost, part_cost, lin
+        return cost, part_cost, lin._replace(outside=Rows(sel, gradient, robust_weight, distance))
 
     def _normal_equations(
         self, lin: _Linearisation, cam: Camera
@@ -1158,7 +1161,7 @@ class Tracker:
         """
         opts, motion = self.options, lin.motion
         hess, grad = normal_equations(motion, lin.points, lin.part, lin.gradient, cam.scale_px_per_m,
-                                      lin.weight, lin.residual, lin.relight)
+                                      lin.weight, lin.residual, lin.relight, lin.outside)
         if opts.prior_pixels > 0:
             hess += self._prior(motion, cam, lin.frames)
         seen = (motion.active * lin.evidence[:, None]).sum(axis=0)

@@ -5,6 +5,7 @@ from conftest import random_pose
 
 from pintrack.camera import Camera
 from pintrack.constraints import constraint_rows, motion_model, normal_equations, pixel_flow
+from pintrack.kernels import Rows
 from pintrack.lighting import relit_turn_rate
 from pintrack.pose import Pose, apply_step
 from pintrack.reparam import reparametrised
@@ -90,3 +91,13 @@ def test_flow_of_a_small_motion_of_all_28_dof(body, reparam, twist, from_deg):
     hess_turn, vec_turn = normal_equations(mm, p0, part, grad, 100.0, w, r, (normal, frames, light, coef))
     assert np.allclose(hess_turn, (turned * w[:, None]).T @ turned)
     assert np.allclose(vec_turn, (turned * w[:, None]).T @ r)
+    # more rows at some of the points (the silhouette term's) sum as if concatenated to the pixels', to the bit
+    idx = rng.choice(len(part), 7)
+    extra = Rows(idx, rng.normal(size=(7, 2)), rng.uniform(0.1, 1.0, 7), rng.normal(size=7))
+    for relight in (None, (normal, frames, light, coef)):
+        hess_extra, vec_extra = normal_equations(mm, p0, part, grad, 100.0, w, r, relight, extra)
+        hess_cat, vec_cat = normal_equations(mm, np.concatenate([p0, p0[idx]]), np.concatenate([part, part[idx]]),
+                                             np.concatenate([grad, extra.gradient]), 100.0,
+                                             np.concatenate([w, extra.weight]), np.concatenate([r, extra.residual]),
+                                             relight)
+        assert np.array_equal(hess_extra, hess_cat) and np.array_equal(vec_extra, vec_cat)

@@ -641,10 +641,10 @@ def test_the_silhouette_terms_rows_are_the_gradient_of_its_cost(body):
         return tracker._outside_rows(ev.linearisation, ev.cam, np.ones(len(tpl.part), bool), tpl.weight)
 
     cost, _, lin = silhouette(moved)
-    n = len(tpl.part)
-    assert np.count_nonzero(lin.residual[n:] > 1.0) > 20
-    _, grad = normal_equations(lin.motion, lin.points[n:], lin.part[n:], lin.gradient[n:],
-                               float(moved.scale_px_per_m), lin.weight[n:], lin.residual[n:])
+    rows = lin.outside
+    assert np.count_nonzero(rows.residual > 1.0) > 20
+    _, grad = normal_equations(lin.motion, lin.points[rows.pixel], lin.part[rows.pixel], rows.gradient,
+                               float(moved.scale_px_per_m), rows.weight, rows.residual)
     step = np.random.default_rng(1).standard_normal(body.model.nv) * 3e-4
     opts = tracker.options
     costs = []
