@@ -80,21 +80,28 @@ class TrackerOptions:
             part turns under the light (:func:`pintrack.lighting.relit_turn_rate`), not only the image's
             gradient: the linearisation of the cost the solve judges its steps by. Without it a limb rolling
             under a known light is stepped as if its shading stayed put, and its roll jumps (a forearm's
-            pronation 26 degrees in one frame of Tai Chi, given the renderer's light).
+            pronation 26 degrees in one frame of Tai Chi, given the renderer's light). Left out when
+            ``first_light`` finds the first frame unshaded.
         first_light: the light starts at the one that best explains the first frame's shading across the
             parts (:func:`pintrack.lighting.light_from_shading`) instead of at none, from which the frame-to-
             frame fit learnt it too slowly (a fifth of the renderer's strength after 20 frames), while the
-            shading it did not relight held a rolling limb back. With ``relight_jacobian`` (each alone did
-            worse), on the held-out seeds 40-52 (52 renderings): the geometric mean of the medians 1.55 ->
-            1.37 px (lower on 31, higher on 21), the mean worst frame 8.79 -> 8.25 px, 131_01 within 10 px
-            on 5 renderings of 13 (2 without), Tai Chi's mean worst frame 2.41 -> 1.20 px,
-            the shoulders' rotation 9.7 / 5.2 -> 5.2 / 3.6 degrees and the elbows' pronation 17.1 / 14.8 ->
-            12.7 / 12.1; 131_02 did worse (mean worst frame 7.47 -> 8.92). Not the default: over 300
-            frames (issue 3's 25 rows at 320x240) the geometric mean of the medians went 2.78 -> 3.51 px
-            (lower on 11, higher on 14; Tai Chi clean 0.69 -> 5.03), and ``make demo``'s 120 frames 1.20 /
-            4.12 -> 2.08 / 12.16 px, as for the other options better over 90 frames and worse over long
-            runs. The flow preset did worse with both on the real clips (BENCHMARKS.md, "A light fitted to
-            the first frame's shading").
+            shading it did not relight held a rolling limb back. A light weaker than ``min_first_light`` says
+            the frame is unshaded: the light then starts at none and ``relight_jacobian`` is left out, the
+            tracker as with both off. Why: on unshaded renderings the fit finds 0.13-0.30 (texture read as
+            shading), and with that light both did worse over 300 frames (16 renderings, seeds 40-43: the
+            geometric mean of the medians 2.56 -> 3.35 px, lower on 6, higher on 10); on shaded ones it finds
+            0.80-1.23 (the renderer's is 1.67), and over 300 frames both did better (4.41 -> 3.15 px, lower
+            on 14 of 16, p 0.004; the mean worst frame 23.78 -> 15.70). Over 90 frames on the shaded held-out
+            seeds 40-52 (52 renderings) the medians went 1.55 -> 1.37 px (lower on 31, higher on 21), the
+            mean worst frame 8.79 -> 8.25, 131_01 within 10 px on 5 renderings of 13 (2 without), the
+            shoulders' rotation 9.7 / 5.2 -> 5.2 / 3.6 degrees and the elbows' pronation 17.1 / 14.8 ->
+            12.7 / 12.1; 131_02 did worse (mean worst frame 7.47 -> 8.92). Each of the two alone did worse.
+            ``make demo``'s rendering is one they do worse on (1.20 / 4.12 -> 2.08 / 12.16 px over its 120
+            frames), though over Tai Chi seeds 0-11 the worst frame was lower on 10 of 12. Off in the flow
+            preset, which did worse with both on the real clips (BENCHMARKS.md, "The first frame's light,
+            taken where the frame is shaded").
+        min_first_light: the least strength of the first frame's light (``first_light``) for the frame to
+            count as shaded, in units of the ambient light (:func:`pintrack.lighting.shading`).
         max_points: at most this many template pixels per level and template (a fixed-seed subset).
         damping: Levenberg-Marquardt damping, relative to the diagonal of the normal matrix.
         min_facing: template pixels whose surface normal faces the camera less than this are left out.
@@ -347,8 +354,9 @@ class TrackerOptions:
     light_ridge: float = 100.0
     gain_range: tuple[float, float] = (0.7, 1 / 0.7)
     template_gradient: bool = False
-    relight_jacobian: bool = False
-    first_light: bool = False
+    relight_jacobian: bool = True
+    first_light: bool = True
+    min_first_light: float = 0.5
     max_points: int = 5000
     damping: float = 1e-3
     min_facing: float = 0.25
@@ -459,10 +467,12 @@ class TrackerOptions:
         frame's width 0.102 / 0.089 / 0.136 (97.5 / 99.4 / 94.9 %): every clip within issue 4's bars on six
         seeds of the searches and four neighbouring settings (BENCHMARKS.md, "The colour judge's elbow
         tolerance at 3 %"). On grey video this preset is what it was before the colour.
+        The light starts at none here, and its turn stays out of the normal equations (``first_light``,
+        ``relight_jacobian``): with both the clips went 0.147 / 0.089 / 0.136 -> 0.191 / 0.110 / 0.148.
         """
         return cls(flow_init=True, reparam_from_deg=0.0, keyframe_weight=0.15, fine_iterations=0, gain_range=(0.5, 2.0),
                    recall=False, foreground_weight=0.0, colour_weight=1.0, sweep_needs_colour=True, colour_skin=True,
-                   colour_judge=0.5, sweep_from_elbow=True)
+                   colour_judge=0.5, sweep_from_elbow=True, first_light=False, relight_jacobian=False)
 
     @classmethod
     def fast(cls) -> TrackerOptions:
@@ -489,6 +499,7 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "reparam_from_deg": (0.0, 90.0), "keyframe_weight": (0.0, np.inf),
     "max_points": (1, np.inf), "damping": (0.0, np.inf), "min_facing": (-1.0, 1.0), "tolerance_px": (0.0, np.inf),
     "margin": (0, np.inf), "prior_pixels": (0.0, np.inf), "min_evidence": (0.0, np.inf), "light_ridge": (0.0, np.inf),
+    "min_first_light": (0.0, np.inf),
     "min_part_pixels": (0, np.inf), "lost_confidence": (-1.0, 1.0), "restart_drop": (-2.0, 2.0),
     "search_every": (1, np.inf), "search_min_seen": (0.0, 1.0), "sweep_every": (0, np.inf),
     "search_coverage": (0.0, np.inf), "restart_coverage": (0.0, 2.0), "blas_threads": (0, np.inf),

@@ -280,6 +280,11 @@ class Tracker:
     The body is shared and never mutated; the tracker keeps only the previous frame's pyramid, the last
     two poses (the restarts' velocity), the light and a background mosaic the size of a few frames, so
     memory does not grow with the number of frames.
+
+    Attributes:
+        shaded: whether the first frame shows shading, by the strength of the light fitted to it
+            (``TrackerOptions.first_light`` and ``min_first_light``); True before the first frame and
+            without that test.
     """
 
     def __init__(self, body: Body, pose: Pose, options: TrackerOptions | None = None) -> None:
@@ -344,6 +349,8 @@ class Tracker:
             raise NameNotFoundError("sweep part", ", ".join(marks), [body.parts[k].name for c in body.chains
                                                                      for k in c.parts])
         self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
+        # whether the first frame showed shading (options.first_light); taken as shaded without that test
+        self.shaded = True
         ends = []
         for k, p in enumerate(body.parts):
             long = int(np.argmax(p.semi_axes))
@@ -395,8 +402,11 @@ class Tracker:
                 self._colour = self._colour_model(arr)
             if opts.first_light and opts.lighting and opts.photometric:
                 tpl = self._keys[0] if self._keys is not None else self._template(pyr[0], 0, self.pose)
-                self._light = light_from_shading(tpl.value, tpl.normal_cam, tpl.part, tpl.weight,
-                                                 len(self.body.parts))
+                light = light_from_shading(tpl.value, tpl.normal_cam, tpl.part, tpl.weight, len(self.body.parts))
+                # a weak light is texture read as shading: the frame is taken as unshaded (options.first_light)
+                self.shaded = bool(np.linalg.norm(light) >= opts.min_first_light)
+                if self.shaded:
+                    self._light = light
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
         pose = self.pose
         self._frame = arr if self._colour is not None else None
@@ -1111,7 +1121,7 @@ class Tracker:
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
         g = tpl.grad if opts.template_gradient else samp_grad
         relight = None
-        if light is not None and opts.relight_jacobian and np.any(light):
+        if light is not None and opts.relight_jacobian and self.shaded and np.any(light):
             # the residual is seen - gain * relit + offset: its turn rate is the relit brightness's
             # (pintrack.lighting.relit_turn_rate) times -gain, summed into the normal equations per pixel
             coef = -tpl.gain[tpl.group] * tpl.value / shading(tpl.normal_cam, light)

@@ -47,8 +47,8 @@ def test_each_seed_renders_the_sequence_anew(tmp_path, capsys):
                  "--seeds", "0,5", "--out", str(out)]) == 0
     rows = [line for line in out.read_text().splitlines() if line.startswith("| taichi, seed")]
     assert [r.split(" | ")[0] for r in rows] == ["| taichi, seed 0", "| taichi, seed 5"]
-    # other textures and noise give the tracker other pixels, so its error differs
-    assert rows[0].split(" | ")[5] != rows[1].split(" | ")[5]
+    # other textures and noise give the tracker other pixels, so its errors differ (median, worst, 3D)
+    assert rows[0].split(" | ")[5:8] != rows[1].split(" | ")[5:8]
     assert main(["bench", "--seeds", "0,x"]) == 2
     assert "seeds '0,x' must be comma-separated integers" in capsys.readouterr().err
 

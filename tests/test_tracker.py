@@ -109,10 +109,10 @@ def test_tracking_through_the_shoulder_singularity(body):
     assert err.px.max() < 3.0
 
 
-# The light fitted to the first frame's shading, with its turn rate in the normal equations (options, not
-# the default), catches the fast kick below with the plain solve and brings back an arm set 60 degrees off;
-# the restarts and the sweep are tested with the light learnt from the frames, the default, named here so
-# that a change of default cannot make their scenarios moot unseen.
+# The light fitted to the first frame's shading, with its turn rate in the normal equations (the default on
+# shaded frames), catches the fast kick below with the plain solve and brings back an arm set 60 degrees
+# off; the restarts and the sweep are tested with the light learnt from the frames, named here so that
+# their scenarios are not made moot.
 _LIGHT_FROM_FRAMES = {"first_light": False, "relight_jacobian": False}
 
 
@@ -141,6 +141,23 @@ def test_the_light_from_the_first_frame_catches_a_fast_kick_that_the_learnt_ligh
     _, learnt = _track(body, kick, RenderOptions(), TrackerOptions(restarts=(), **_LIGHT_FROM_FRAMES))
     assert lit.px.max() < 1.0
     assert learnt.px[-1] > 1.5 * lit.px[-1]
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_an_unshaded_first_frame_is_tracked_as_without_the_first_frame_light(body, seed):
+    """The light fitted to an unshaded frame is weak (texture read as shading): the tracker takes the frame as
+    unshaded and tracks as with ``first_light`` and ``relight_jacobian`` off, to the bit. A shaded frame's
+    light is strong, and is taken."""
+    m = taichi_motion(body, 6)
+    flat = RenderOptions(shading=False, seed=seed)
+    tracker = Tracker(body, Pose(m.q[0], float(m.scale[0])))
+    gated = [r.q for r in tracker.track(frames(body, m, flat))]
+    assert not tracker.shaded
+    off = Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(**_LIGHT_FROM_FRAMES))
+    assert np.array_equal(np.array(gated), np.array([r.q for r in off.track(frames(body, m, flat))]))
+    lit = Tracker(body, Pose(m.q[0], float(m.scale[0])))
+    lit.step(next(iter(frames(body, m, RenderOptions(seed=seed)))))
+    assert lit.shaded and np.linalg.norm(lit._light) > 1.5 * lit.options.min_first_light
 
 
 def test_the_plain_flow_restart_fits_the_frames_one_dense_flow_without_weights(body, monkeypatch):
