@@ -87,9 +87,10 @@ class TrackerOptions:
             frame fit learnt it too slowly (a fifth of the renderer's strength after 20 frames), while the
             shading it did not relight held a rolling limb back. A light weaker than ``min_first_light`` says
             the frame is unshaded: the light then starts at none and ``relight_jacobian`` is left out, the
-            tracker as with both off. Why: on unshaded renderings the fit finds 0.13-0.30 (texture read as
-            shading), and with that light both did worse over 300 frames (16 renderings, seeds 40-43: the
-            geometric mean of the medians 2.56 -> 3.35 px, lower on 6, higher on 10); on shaded ones it finds
+            tracker as with both off. Why: on unshaded renderings the fit finds at most 0.30 (texture read
+            as shading; one rendering of 20 under JPEG 15 gave 1.06), and with that light both did worse
+            over 300 frames (16 renderings, seeds 40-43: the geometric mean of the medians 2.56 -> 3.35 px,
+            lower on 6, higher on 10); on shaded ones it finds
             0.80-1.23 (the renderer's is 1.67), and over 300 frames both did better (4.41 -> 3.15 px, lower
             on 14 of 16, p 0.004; the mean worst frame 23.78 -> 15.70). Over 90 frames on the shaded held-out
             seeds 40-52 (52 renderings) the medians went 1.55 -> 1.37 px (lower on 31, higher on 21), the
