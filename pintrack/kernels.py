@@ -205,8 +205,7 @@ def outside_rows(
     stack: NDArray[np.float32], points: NDArray[np.float64], part: NDArray[np.intp], rows: NDArray[np.bool_],
     weight: NDArray[np.float64], scale_px_per_m: float, centre: NDArray[np.float64], term_weight: float,
     scale_px: float, n_parts: int,
-) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float,
-           NDArray[np.float64]]:
+) -> tuple[Rows, float, NDArray[np.float64]]:
     """The silhouette term's rows: each pixel's distance to the foreground, its gradient and Cauchy weight.
 
     The distance image is sampled as :meth:`pintrack.image.Level.sample` samples a frame (bilinear at pixel
@@ -227,15 +226,14 @@ def outside_rows(
         n_parts: P.
 
     Returns:
-        (M,) int the returned pixels' indices, (M, 2) float64 the distance's gradient there, (M,) float64 the
-        Cauchy weight times ``term_weight``, (M,) float64 the distance [level px], the cost, and (P,) float64
-        the cost per part.
+        The returned pixels' :class:`Rows` (their indices, the distance's gradient there, the Cauchy weight
+        times ``term_weight``, the distance [level px]), the cost, and (P,) float64 the cost per part.
     """
     out = _outside(stack, np.ascontiguousarray(points, dtype=np.float64), part, rows,
                    np.ascontiguousarray(weight, dtype=np.float64), float(scale_px_per_m), float(centre[0]),
                    float(centre[1]), float(term_weight), float(scale_px), n_parts)
     index, gradient, robust_weight, residual, cost, part_cost = out
-    return index, gradient, robust_weight, residual, float(cost), part_cost
+    return Rows(index, gradient, robust_weight, residual), float(cost), part_cost
 
 
 @njit(cache=True, nogil=True)
@@ -301,20 +299,20 @@ def robust_sums(
 
 @njit(cache=True, nogil=True)
 def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_parts: int,
-           scale: float, normal: Any, frames: Any, light: Any, coef: Any, n_lit: int, extra_index: Any,
+           scale: float, normal: Any, frames: Any, light: Any, coef: Any, n_lit: int, extra_pixel: Any,
            extra_gradient: Any, extra_weight: Any, extra_residual: Any) -> Any:  # pragma: no cover
     gram = np.zeros((n_parts, 6, 6))
     rhs = np.zeros((n_parts, 6))
     f = np.empty(6)
     n = points.shape[0]
     # the extra rows come after the pixels' own, in the order a concatenation would put them
-    for t in range(n + extra_index.shape[0]):
+    for t in range(n + extra_pixel.shape[0]):
         if t < n:
             i = t
             w, r, ix, iy = weight[i], residual[i], gradient[i, 0], gradient[i, 1]
         else:
             j = t - n
-            i = extra_index[j]
+            i = extra_pixel[j]
             w, r, ix, iy = extra_weight[j], extra_residual[j], extra_gradient[j, 0], extra_gradient[j, 1]
         if w == 0.0:
             continue
@@ -326,7 +324,7 @@ def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_
         f[4] = scale * (ix * z)
         f[5] = scale * (iy * x - ix * y)
         k = part[i]
-        if t < n_lit and coef[t] != 0.0:
+        if t < n_lit and coef[i] != 0.0:  # (i is t on the pixels' own rows)
             # the relit template's turn rate (pintrack.lighting.relit_turn_rate) times coef: the normal now
             # is the joint-frame normal carried by the part's frame, and only its lit side changes
             fk = frames[k]

@@ -1156,10 +1156,10 @@ class Tracker:
         template wants at 0: the same features, with the distance's gradient for the image's.
         """
         assert self._outside is not None
-        sel, gradient, robust_weight, distance, cost, part_cost = outside_rows(
+        outside, cost, part_cost = outside_rows(
             self._outside[lin.level].stack, lin.points, lin.part, rows, weight, cam.scale_px_per_m, cam.centre,
             self.options.foreground_weight, _OUTSIDE_SCALE_PX * 0.5**lin.level, len(self.body.parts))
-        return cost, part_cost, lin._replace(outside=Rows(sel, gradient, robust_weight, distance))
+        return cost, part_cost, lin._replace(outside=outside)
 
     def _normal_equations(
         self, lin: _Linearisation, cam: Camera

@@ -129,8 +129,8 @@ def test_the_silhouette_rows_sample_the_distance_as_the_level_does_and_are_its_c
     part = rng.integers(0, 3, n)
     rows = rng.uniform(size=n) < 0.8
     weight = np.where(rng.uniform(size=n) < 0.9, 1.0, 0.0)
-    index, grad, w, dist, cost, part_cost = outside_rows(level.stack, pts, part, rows, weight, cam.scale_px_per_m,
-                                                         cam.centre, 20.0, 3.0, 3)
+    (index, grad, w, dist), cost, part_cost = outside_rows(level.stack, pts, part, rows, weight,
+                                                           cam.scale_px_per_m, cam.centre, 20.0, 3.0, 3)
     samp, inside = level.sample(cam.project(pts))
     zero = (samp[:, 0] == 0) & (samp[:, 1] == 0) & (samp[:, 2] == 0)
     assert np.array_equal(index, np.flatnonzero(rows & (weight > 0) & inside & ~zero))
