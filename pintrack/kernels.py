@@ -430,6 +430,44 @@ def _raster(height: int, width: int, scale: float, cx: float, cy: float, centres
     return part_id, points, normal_z
 
 
+@njit(cache=True, nogil=True)
+def _covered(height: int, width: int, scale: float, cx: float, cy: float, centres: Any, quadrics: Any,
+             boxes: Any) -> Any:  # pragma: no cover
+    # _raster's hit test alone: a pixel any ellipsoid's ray meets, whichever is nearest
+    covered = np.zeros((height, width), dtype=np.bool_)
+    for k in range(centres.shape[0]):
+        m = quadrics[k]
+        c0, c1 = centres[k, 0], centres[k, 1]
+        qa = m[2, 2]
+        for v in range(boxes[k, 2], boxes[k, 3]):
+            y = (v + 0.5 - cy) / scale
+            dy = y - c1
+            for u in range(boxes[k, 0], boxes[k, 1]):
+                if covered[v, u]:
+                    continue
+                x = (u + 0.5 - cx) / scale
+                dx = x - c0
+                qb = m[0, 2] * dx + m[1, 2] * dy
+                qc = m[0, 0] * (dx * dx) + 2.0 * m[0, 1] * dx * dy + m[1, 1] * (dy * dy) - 1.0
+                if qb * qb - qa * qc >= 0.0:
+                    covered[v, u] = True
+    return covered
+
+
+def covered_pixels(
+    height: int, width: int, scale_px_per_m: float, centre: NDArray[np.float64], centres: NDArray[np.float64],
+    quadrics: NDArray[np.float64], boxes: NDArray[np.intp],
+) -> NDArray[np.bool_]:
+    """(H, W) bool the pixels :func:`raster_ellipsoids` gives a part, without its depths, points and normals.
+
+    Args: as :func:`raster_ellipsoids`'s.
+    """
+    return np.asarray(_covered(int(height), int(width), float(scale_px_per_m), float(centre[0]), float(centre[1]),
+                               np.ascontiguousarray(centres, dtype=np.float64),
+                               np.ascontiguousarray(quadrics, dtype=np.float64),
+                               np.ascontiguousarray(boxes, dtype=np.intp)))
+
+
 def raster_ellipsoids(
     height: int, width: int, scale_px_per_m: float, centre: NDArray[np.float64], centres: NDArray[np.float64],
     quadrics: NDArray[np.float64], boxes: NDArray[np.intp],
@@ -466,6 +504,7 @@ def warm_up() -> float:
     part_grams(zeros, zeros[:, :2], ones, ones, part, 1, 1.0)
     spherical_angles(np.eye(3), np.eye(3), np.eye(3), np.zeros(3), -np.ones(3), np.ones(3))
     raster_ellipsoids(2, 2, 1.0, np.ones(2), np.zeros((1, 3)), np.eye(3)[None], np.array([[0, 2, 0, 2]]))
+    covered_pixels(2, 2, 1.0, np.ones(2), np.zeros((1, 3)), np.eye(3)[None], np.array([[0, 2, 0, 2]]))
     outside_rows(np.zeros((2, 2, 3), dtype=np.float32), zeros, part, ones > 0, ones, 1.0, np.zeros(2), 1.0, 1.0, 1)
     one_joint, angles = np.eye(4)[None], np.zeros((2, 1))
     appearance_ncc(np.zeros((2, 2, 3), dtype=np.float32), np.eye(4), one_joint, np.eye(3)[:1], angles, part, part,

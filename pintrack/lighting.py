@@ -18,6 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from pintrack.robust import CAUCHY_WIDTH, residual_scale
+
 MAX_LIGHT = 3.0  # the light's strength is kept within this many times the ambient's
 
 
@@ -99,7 +101,7 @@ def light_step(value: NDArray[np.float64], normal_then: NDArray[np.float64], nor
     lit_now = (dot_now >= 0.0)[:, None] * normal_now
     jac = (gain * value / s_then**2)[:, None] * (lit_now * s_then[:, None] - lit_then * s_now[:, None])
     seen = weight > 0
-    scale = 2.385 * max(1.4826 * float(np.median(np.abs(residual[seen]))) if np.any(seen) else 1.0, 1.0)
+    scale = CAUCHY_WIDTH * residual_scale(residual, seen)
     w = weight / (1.0 + (residual / scale) ** 2)
     lam = ridge * max(float(np.sum(weight)), 1.0)
     hess = (jac * w[:, None]).T @ jac + lam * np.eye(3)
@@ -142,7 +144,7 @@ def light_from_shading(value: NDArray[np.float64], normal: NDArray[np.float64], 
         albedo = np.bincount(part, w * value * s, n_parts) / np.maximum(np.bincount(part, w * s * s, n_parts), 1e-9)
         a = albedo[part]
         residual = value - a * s
-        scale = 2.385 * max(1.4826 * float(np.median(np.abs(residual[seen]))) if np.any(seen) else 1.0, 1.0)
+        scale = CAUCHY_WIDTH * residual_scale(residual, seen)
         robust = 1.0 / (1.0 + (residual / scale) ** 2)
         w = weight * robust
         jac = (a * (dot >= 0.0))[:, None] * normal  # d(a s)/d light, the lit side's slope at the kink

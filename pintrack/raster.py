@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pintrack.camera import Camera
-from pintrack.kernels import raster_ellipsoids
+from pintrack.kernels import covered_pixels, raster_ellipsoids
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,32 @@ def rasterize(
         rotations: (P, 3, 3) ellipsoid axes (columns) in the camera frame.
         semi_axes: (P, 3) semi-axes [m].
     """
+    boxes, quadrics = _boxes_and_quadrics(camera, centres, rotations, semi_axes)
+    part_id, points, normal_z = raster_ellipsoids(camera.height, camera.width, camera.scale_px_per_m,
+                                                  np.asarray(camera.centre, dtype=np.float64), centres, quadrics,
+                                                  boxes)
+    return Raster(part_id=part_id, points=points, normal_z=normal_z)
+
+
+def covered(
+    camera: Camera,
+    centres: NDArray[np.float64],
+    rotations: NDArray[np.float64],
+    semi_axes: NDArray[np.float64],
+) -> NDArray[np.bool_]:
+    """(H, W) bool the pixels some ellipsoid covers: ``rasterize(...).part_id >= 0``, at a fraction of its cost.
+
+    Args: as :func:`rasterize`'s.
+    """
+    boxes, quadrics = _boxes_and_quadrics(camera, centres, rotations, semi_axes)
+    return covered_pixels(camera.height, camera.width, camera.scale_px_per_m,
+                          np.asarray(camera.centre, dtype=np.float64), centres, quadrics, boxes)
+
+
+def _boxes_and_quadrics(
+    camera: Camera, centres: NDArray[np.float64], rotations: NDArray[np.float64], semi_axes: NDArray[np.float64],
+) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+    """(P, 4) int each ellipsoid's pixel box (u0, u1, v0, v1) clipped to the image, and (P, 3, 3) its quadric."""
     h, w = camera.height, camera.width
     s = camera.scale_px_per_m
     cx, cy = camera.centre
@@ -69,8 +95,7 @@ def rasterize(
         v1 = int(np.ceil(s * (c[1] + ext[1]) + cy))
         boxes[k] = max(u0, 0), min(u1, w), max(v0, 0), min(v1, h)
         quadrics[k] = (r / a**2) @ r.T
-    part_id, points, normal_z = raster_ellipsoids(h, w, s, np.array([cx, cy]), centres, quadrics, boxes)
-    return Raster(part_id=part_id, points=points, normal_z=normal_z)
+    return boxes, quadrics
 
 
 def interior_mask(part_id: NDArray[np.int16], margin: int = 1) -> NDArray[np.bool_]:

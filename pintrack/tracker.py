@@ -34,7 +34,8 @@ from pintrack.kernels import Rows, outside_rows, photometric_residuals, robust_s
 from pintrack.lighting import light_from_shading, light_step, shading
 from pintrack.options import DEFAULT_SWEEP_PARTS, TrackerOptions
 from pintrack.pose import Pose, apply_step
-from pintrack.raster import Raster, interior_mask, rasterize
+from pintrack.raster import Raster, covered, interior_mask, rasterize
+from pintrack.robust import CAUCHY_WIDTH, residual_scale
 from pintrack.search import (
     ChainKinematics,
     ChainShapes,
@@ -314,6 +315,7 @@ class Tracker:
             raise InitError("initial quaternion q[3:7] is zero")
         self.pose = Pose(q=body.clip(q), scale_px_per_m=float(pose.scale_px_per_m))
         self._data = body.model.createData()
+        self._semi_axes = np.array([p.semi_axes for p in body.parts], dtype=np.float64)  # (P, 3) [m]
         self._prev: list[Level] | None = None
         self._prev2: list[Level] | None = None  # the pyramid before the last (the background test)
         self._bg_shift: NDArray[np.float64] | None = None  # (2,) the background's motion from it to the last [px]
@@ -349,6 +351,8 @@ class Tracker:
             raise NameNotFoundError("sweep part", ", ".join(marks), [body.parts[k].name for c in body.chains
                                                                      for k in c.parts])
         self._light = np.zeros(3)  # (3,) the camera-frame light (pintrack.lighting) as the last frame ended
+        # this frame's templates' shading when taken, by id of their normals (see _shading_then)
+        self._shadings: dict[int, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
         # whether the first frame showed shading (options.first_light); taken as shaded without that test
         self.shaded = True
         ends = []
@@ -409,6 +413,7 @@ class Tracker:
                     self._light = light
             return FrameResult(self._index, self.pose.q.copy(), self.pose.scale_px_per_m)
         pose = self.pose
+        self._shadings.clear()
         self._frame = arr if self._colour is not None else None
         prev_grey, self._prev_grey = self._prev_grey, grey
         self._flow = None
@@ -825,13 +830,16 @@ class Tracker:
     def _unclaimed(self, foreground: NDArray[np.float32], q: NDArray[np.float64], parts: tuple[int, ...],
                    cam: Camera) -> NDArray[np.float32]:
         """``foreground`` (H, W) with the pixels of every part but ``parts`` at ``q`` zeroed (they are claimed)."""
-        return np.where(self._rest_of_body(q, parts, cam) >= 0, 0.0, foreground).astype(np.float32)
+        others = [k for k in range(len(self.body.parts)) if k not in parts]
+        centres, rots = self.body.part_poses(q, self._data)
+        claimed = covered(cam, centres[others], rots[others], self._semi_axes[others])
+        return np.where(claimed, 0.0, foreground).astype(np.float32)
 
     def _rest_of_body(self, q: NDArray[np.float64], parts: tuple[int, ...], cam: Camera) -> NDArray[np.intp]:
         """(H, W) int the part each pixel shows at ``q`` when ``parts`` are left out (-1: none)."""
         others = np.array([k for k in range(len(self.body.parts)) if k not in parts], dtype=np.intp)
         centres, rots = self.body.part_poses(q, self._data)
-        ras = rasterize(cam, centres[others], rots[others], np.array([self.body.parts[k].semi_axes for k in others]))
+        ras = rasterize(cam, centres[others], rots[others], self._semi_axes[others])
         return np.where(ras.part_id >= 0, others[np.maximum(ras.part_id, 0)], -1)
 
     def _part_model(self, key: _Template, parts: tuple[int, ...], kin: ChainKinematics) -> PartModel:
@@ -898,7 +906,7 @@ class Tracker:
     def _raster(self, level: int, pose: Pose) -> Raster:
         """The body rasterised at ``pose`` on level ``level`` (leaves ``self._data`` at that pose)."""
         centres, rots = self.body.part_poses(pose.q, self._data)
-        return rasterize(self._camera(level, pose), centres, rots, np.array([p.semi_axes for p in self.body.parts]))
+        return rasterize(self._camera(level, pose), centres, rots, self._semi_axes)
 
     def _kept(self, ras: Raster, level: int, part: NDArray[np.intp], rows: NDArray[np.intp],
               cols: NDArray[np.intp]) -> NDArray[np.bool_]:
@@ -1115,22 +1123,34 @@ class Tracker:
         if not sigmas:
             for k in range(n_sources):
                 sel = (w > 0) & (tpl.source == k)
-                sigmas.append(max(1.4826 * float(np.median(np.abs(res[sel]))) if np.any(sel) else 1.0, 1.0))
+                sigmas.append(residual_scale(res, sel))
         ww, cost, sq, wsum, inl, npx, evidence, part_cost = robust_sums(
-            res, w, 2.385 * np.asarray(sigmas) if opts.robust else None, tpl.source, tpl.part, n_parts)
+            res, w, CAUCHY_WIDTH * np.asarray(sigmas) if opts.robust else None, tpl.source, tpl.part, n_parts)
         stats = (float(np.sqrt(sq / wsum)) if wsum else 0.0, inl / wsum if wsum else 0.0, npx)
         g = tpl.grad if opts.template_gradient else samp_grad
         relight = None
         if light is not None and opts.relight_jacobian and self.shaded and np.any(light):
             # the residual is seen - gain * relit + offset: its turn rate is the relit brightness's
             # (pintrack.lighting.relit_turn_rate) times -gain, summed into the normal equations per pixel
-            coef = -tpl.gain[tpl.group] * tpl.value / shading(tpl.normal_cam, light)
+            coef = -tpl.gain[tpl.group] * tpl.value / self._shading_then(tpl.normal_cam, light)
             relight = (tpl.normal, frames, light, coef)
         lin = _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level, relight)
         if self._outside is not None:
             outside_cost, part_outside, lin = self._outside_rows(lin, cam, tpl.of_last_frame, w)
             cost, part_cost = cost + outside_cost, part_cost + part_outside
         return _Evaluation(cost, stats, cam, part_cost, key_sample, body.centres_in(placements), lin)
+
+    def _shading_then(self, normal_cam: NDArray[np.float64], light: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(N,) float64 :func:`shading` of a template's normals when taken, once a frame per template.
+
+        The light and the templates' normals are fixed within a frame, and the relight factor wants this at
+        every evaluation.
+        """
+        key = id(normal_cam)
+        hit = self._shadings.get(key)
+        if hit is None or hit[0] is not normal_cam or not np.array_equal(hit[1], light):
+            hit = self._shadings[key] = (normal_cam, light.copy(), shading(normal_cam, light))
+        return hit[2]
 
     def _outside_levels(self, pyr: list[Level]) -> list[Level] | None:
         """Per level of ``pyr``, the distance to the foreground [level px] and its gradient (None without the mosaic).

@@ -1,7 +1,7 @@
 import numpy as np
 
 from pintrack.camera import Camera
-from pintrack.raster import interior_mask, rasterize
+from pintrack.raster import covered, interior_mask, rasterize
 
 
 def test_sphere_area_depth_and_occlusion():
@@ -46,6 +46,19 @@ def test_parts_outside_the_image_are_clipped():
     ras = rasterize(cam, np.array([[0.55, 0.0, 2.0], [5.0, 5.0, 2.0]]), np.repeat(np.eye(3)[None], 2, 0),
                     np.array([[0.2] * 3, [0.1] * 3]))
     assert 0 < (ras.part_id == 0).sum() < np.pi * 400 and not (ras.part_id == 1).any()
+
+
+def test_covered_is_the_rasters_body_pixels():
+    rng = np.random.default_rng(11)
+    cam = Camera(160, 120, 150.0)
+    for _ in range(5):
+        n = 6
+        rots = np.array([np.linalg.qr(rng.standard_normal((3, 3)))[0] for _ in range(n)])
+        centres = np.column_stack([rng.uniform(-0.6, 0.6, (n, 2)), rng.uniform(1.5, 2.5, n)])
+        semi = rng.uniform(0.03, 0.3, (n, 3))
+        mask = covered(cam, centres, rots, semi)
+        assert mask.shape == (120, 160) and mask.dtype == bool
+        assert np.array_equal(mask, rasterize(cam, centres, rots, semi).part_id >= 0) and mask.any()
 
 
 def test_interior_mask_drops_boundaries():
