@@ -330,6 +330,12 @@ class TrackerOptions:
             most 34 columns), and handing them to threads costs more than it gives: on a 2-core AMD EPYC
             the core issue's bench went from 17.0 / 9.7 / 14.3 / 12.6 to 27.3 / 13.7 / 19.2 / 15.1 frames
             per second (Tai Chi / 131_01 / 131_02 / 131_03) with the same errors (BENCHMARKS.md).
+        scene_thread: a frame's scene work (the background's motion, the background mosaic and the distance
+            to the foreground) runs on a second thread while the templates are taken on the caller's; every
+            result is the same to the bit either way. Most of that work is OpenCV's and numpy's on whole
+            frames, which let go of the interpreter, so it overlaps (BENCHMARKS.md, "The scene on a second
+            thread"). Off, for a process that already keeps every core busy, it runs before the solve as
+            the rest does.
         seed: the seed of the tracker's random draws: the pixel subsets of the solve (``max_points``) and
             the search's samples, each search seeded by the frame and the chain too, so that how many came
             before it changes nothing of it. The tracking differs from seed to seed as the searches find a
@@ -391,6 +397,7 @@ class TrackerOptions:
     keyframe_like_template: bool = False
     visibility_ahead: bool = False
     blas_threads: int = 1
+    scene_thread: bool = True
     seed: int = 0
 
     def validate(self) -> None:

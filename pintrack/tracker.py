@@ -10,7 +10,8 @@ Every step solves the damped, robustly weighted normal equations of all rows of 
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field, replace
 from functools import cache, cached_property
@@ -315,6 +316,7 @@ class Tracker:
             raise InitError("initial quaternion q[3:7] is zero")
         self.pose = Pose(q=body.clip(q), scale_px_per_m=float(pose.scale_px_per_m))
         self._data = body.model.createData()
+        self._worker: ThreadPoolExecutor | None = None  # the scene thread (options.scene_thread), made on first use
         self._semi_axes = np.array([p.semi_axes for p in body.parts], dtype=np.float64)  # (P, 3) [m]
         self._prev: list[Level] | None = None
         self._prev2: list[Level] | None = None  # the pyramid before the last (the background test)
@@ -425,8 +427,12 @@ class Tracker:
         ahead = None  # with visibility_ahead, the pose this frame is predicted at z-tests the templates too
         if opts.visibility_ahead and self._prev_pose is not None:
             ahead = self._extrapolated(self._prev_pose, self.pose)
+        # the last frame's raster at full resolution: the background's motion is sought outside it
+        ras0 = self._raster(0, self.pose)
+        scene = self._scene(pyr, ras0.part_id < 0)
         for lv in reversed(range(levels)):
-            ras = self._raster(lv, self.pose)  # one raster serves both templates (same pose and level)
+            # one raster serves both templates (same pose and level)
+            ras = ras0 if lv == 0 else self._raster(lv, self.pose)
             level_tpls = [self._template(self._prev[lv], lv, self.pose, ras)]
             if lv == 0 and watch_background:
                 self._bg_share = self._background_share(level_tpls[0])
@@ -436,15 +442,7 @@ class Tracker:
                 level_tpls = self._seen_ahead(level_tpls, lv, ahead)
             tpls.append(_merged(level_tpls, len(self.body.parts)))
         tpls.reverse()
-        # ras is the last frame's raster at full resolution: the background's motion is sought outside it
-        keep_mosaic = (watch_background and opts.search and opts.search_coverage > 0) or opts.foreground_weight > 0
-        measure = watch_background or keep_mosaic
-        bg_shift = self._background_shift(self._prev[0], pyr[0], ras.part_id < 0) if measure else None
-        if keep_mosaic:
-            if self._mosaic is None:
-                self._mosaic = BackgroundMosaic(size)
-            self._mosaic.add(self._prev[0].stack[:, :, 0], ras.part_id < 0, bg_shift)
-        self._outside = self._outside_levels(pyr) if opts.foreground_weight > 0 else None
+        bg_shift = scene()
         pose, stats = self._solve(pyr, tpls, pose)
         confidence, parts = self._confidence()
         if opts.restarts and self._prev_pose is not None and confidence < self._last_confidence - opts.restart_drop:
@@ -494,6 +492,42 @@ class Tracker:
         lost = confidence < opts.lost_confidence
         return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, residual, inliers, n_pixels, confidence,
                            lost, parts)
+
+    def _scene(self, pyr: list[Level], background: NDArray[np.bool_]) -> Callable[[], NDArray[np.float64] | None]:
+        """Start this frame's scene work; the returned call waits for it and gives the background's motion.
+
+        The work: the background's motion from the last frame (outside ``background`` (H, W), the last
+        frame's raster at its pose), the mosaic that frame's background is added to, and this frame's
+        distance to the foreground (``self._outside``). With ``TrackerOptions.scene_thread`` it runs on the
+        tracker's second thread while the caller takes the templates. Neither touches the other's state:
+        the scene work reads the frames and writes the mosaic, ``self._foreground`` and ``self._outside``,
+        which the templates never read, so the results are the same to the bit.
+
+        Returns:
+            A call returning (2,) float64 the background's motion [px], or None where it is not measured.
+        """
+        opts = self.options
+        watch_background = opts.recall and opts.recall_trigger == "background"
+        keep_mosaic = (watch_background and opts.search and opts.search_coverage > 0) or opts.foreground_weight > 0
+        measure = watch_background or keep_mosaic
+        assert self._prev is not None
+        prev = self._prev[0]
+
+        def work() -> NDArray[np.float64] | None:
+            bg_shift = self._background_shift(prev, pyr[0], background) if measure else None
+            if keep_mosaic:
+                if self._mosaic is None:
+                    self._mosaic = BackgroundMosaic(pyr[0].shape)
+                self._mosaic.add(prev.stack[:, :, 0], background, bg_shift)
+            self._outside = self._outside_levels(pyr) if opts.foreground_weight > 0 else None
+            return bg_shift
+
+        if not (opts.scene_thread and (measure or opts.foreground_weight > 0)):
+            result = work()
+            return lambda: result
+        if self._worker is None:
+            self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pintrack-scene")
+        return self._worker.submit(work).result
 
     def _solve(self, pyr: list[Level], tpls: list[_Template], pose: Pose) -> tuple[Pose, _Stats]:
         """Coarse to fine from ``pose``, aligning each level's templates."""

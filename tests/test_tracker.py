@@ -674,6 +674,22 @@ def test_the_silhouette_terms_rows_are_the_gradient_of_its_cost(body):
     assert np.isclose(grad @ step, numeric, rtol=0.1), (grad @ step, numeric)
 
 
+
+def test_the_scene_on_its_own_thread_tracks_as_on_the_callers_to_the_bit(body):
+    """The background's motion, the mosaic and the distance to the foreground run beside the templates on a
+    second thread by default; the tracked poses, the mosaic and the last distance are the same as run in turn."""
+    m = taichi_motion(body, 8)
+    render = RenderOptions(background_speed_px=2.0)
+    trackers = [Tracker(body, Pose(m.q[0], float(m.scale[0])), TrackerOptions(scene_thread=on)) for on in (True, False)]
+    tracked = [[r.q for r in t.track(frames(body, m, render))] for t in trackers]
+    assert np.array_equal(np.array(tracked[0]), np.array(tracked[1]))
+    threaded, serial = trackers
+    assert threaded._worker is not None and serial._worker is None
+    assert threaded._mosaic is not None and serial._mosaic is not None
+    assert np.array_equal(threaded._mosaic._mosaic, serial._mosaic._mosaic) and threaded._mosaic._mosaic.any()
+    assert threaded._outside is not None and serial._outside is not None
+    assert np.array_equal(threaded._outside[0].stack, serial._outside[0].stack)
+
 @pytest.mark.parametrize("weight", [0.0, 20.0])
 def test_the_silhouette_term_keeps_the_background_mosaic_without_the_recall(body, weight):
     """With the recall (and so the search) off, the mosaic is kept for the silhouette term alone, and the
