@@ -52,7 +52,7 @@ class VideoReader:
             raise VideoError(f"video {str(self.path)!r} not found")
         if self.path.stat().st_size == 0:
             raise VideoError(f"video {str(self.path)!r} is empty")
-        cap = cv2.VideoCapture(str(self.path))
+        cap = _capture(self.path)
         ok, first = cap.read() if cap.isOpened() else (False, None)
         if not ok or first is None:
             cap.release()
@@ -106,6 +106,23 @@ class VideoReader:
             stop.set()
             worker.join()
             self._cap.release()
+
+
+def _capture(path: Path) -> cv2.VideoCapture:
+    """``path`` opened for decoding on one thread where the backend allows it, else as OpenCV chooses.
+
+    Why one: the decoding already runs beside the tracking on a thread of its own, and the decoder's own
+    threads only contend with the tracker's for two cores. Decoding alone, FFV1 took 3.5 / 9.0 ms of CPU a
+    frame at 320x240 / 640x480 on one thread against 4.5 / 12.5 on two (BENCHMARKS.md, "The scene on a
+    second thread"); the frames are the same.
+    """
+    threads = getattr(cv2, "CAP_PROP_N_THREADS", None)
+    if threads is not None:
+        cap = cv2.VideoCapture(str(path), cv2.CAP_ANY, [threads, 1])
+        if cap.isOpened():
+            return cap
+        cap.release()
+    return cv2.VideoCapture(str(path))
 
 
 def _number(value: Any, what: str) -> float:
