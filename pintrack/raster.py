@@ -104,6 +104,20 @@ def interior_mask(part_id: NDArray[np.int16], margin: int = 1) -> NDArray[np.boo
     Pixels at silhouettes and occlusion boundaries mix two motions (and the background) in their
     gradients and their brightness; they are left out of the constraints on purpose.
     """
+    body = part_id >= 0
+    rows, cols = np.flatnonzero(body.any(axis=1)), np.flatnonzero(body.any(axis=0))
+    out = np.zeros_like(body)
+    if not len(rows):
+        return out
+    # within the body's box and a pixel round it every body pixel has all its neighbours, and the erosion
+    # never reaches past the body, so the box alone gives the same mask at a fraction of the frame's cost
+    box = np.s_[max(rows[0] - 1, 0):rows[-1] + 2, max(cols[0] - 1, 0):cols[-1] + 2]
+    out[box] = _interior(part_id[box], margin)
+    return out
+
+
+def _interior(part_id: NDArray[np.int16], margin: int) -> NDArray[np.bool_]:
+    """:func:`interior_mask` of a whole image."""
     ok = part_id >= 0
     for _ in range(margin):
         pid = part_id

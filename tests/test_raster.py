@@ -1,7 +1,7 @@
 import numpy as np
 
 from pintrack.camera import Camera
-from pintrack.raster import covered, interior_mask, rasterize
+from pintrack.raster import _interior, covered, interior_mask, rasterize
 
 
 def test_sphere_area_depth_and_occlusion():
@@ -67,3 +67,16 @@ def test_interior_mask_drops_boundaries():
     pid[2:8, 5:8] = 1
     m = interior_mask(pid, 1)
     assert m[4, 3] and not m[2, 3] and not m[4, 4] and not m[4, 5] and m[4, 6]
+
+
+def test_interior_mask_taken_in_the_bodys_box_is_the_whole_images():
+    rng = np.random.default_rng(2)
+    for trial in range(40):
+        pid = np.full((30, 40), -1, dtype=np.int16)
+        r0, c0 = rng.integers(0, 25), rng.integers(0, 35)  # some boxes touch the image's edges
+        r1, c1 = rng.integers(r0 + 1, 31), rng.integers(c0 + 1, 41)
+        pid[r0:r1, c0:c1] = rng.integers(0, 3, (r1 - r0, c1 - c0)) if trial % 2 else rng.integers(0, 2)
+        pid[rng.random(pid.shape) < 0.05] = -1
+        for margin in (1, 2, 3):
+            assert np.array_equal(interior_mask(pid, margin), _interior(pid, margin))
+    assert not interior_mask(np.full((5, 5), -1, dtype=np.int16), 2).any()
