@@ -77,6 +77,28 @@ def _photometric(stack: Any, frames: Any, local: Any, part: Any, value: Any, wei
     expected = np.empty(n)
     residual = np.empty(n)
     sums = np.zeros((gain.shape[0], 5))
+    if relight:  # value * S(n now) / S(n then), S(n) = 1 + max(n . light, 0)
+        # a pass of its own, a run of one part's pixels at a time (one frame for the run): in the pass below
+        # its division waited on the samples, and the pass took half as long again as it does now
+        i0 = 0
+        while i0 < n:
+            kp, i1 = part[i0], i0 + 1
+            while i1 < n and part[i1] == kp:
+                i1 += 1
+            f00, f10, f20 = frames[kp, 0, 0], frames[kp, 1, 0], frames[kp, 2, 0]
+            f01, f11, f21 = frames[kp, 0, 1], frames[kp, 1, 1], frames[kp, 2, 1]
+            f02, f12, f22 = frames[kp, 0, 2], frames[kp, 1, 2], frames[kp, 2, 2]
+            l0, l1, l2 = light[0], light[1], light[2]
+            for i in range(i0, i1):
+                nx, ny, nz = normal[i, 0], normal[i, 1], normal[i, 2]
+                now = ((nx * f00 + ny * f10 + nz * f20) * l0
+                       + (nx * f01 + ny * f11 + nz * f21) * l1
+                       + (nx * f02 + ny * f12 + nz * f22) * l2)
+                then = normal_cam[i, 0] * l0 + normal_cam[i, 1] * l1 + normal_cam[i, 2] * l2
+                expected[i] = value[i] * ((1.0 + max(now, 0.0)) / (1.0 + max(then, 0.0)))
+            i0 = i1
+    else:
+        expected[:] = value
     for i in range(n):
         f = frames[part[i]]
         lx, ly, lz = local[i, 0], local[i, 1], local[i, 2]
@@ -91,15 +113,7 @@ def _photometric(stack: Any, frames: Any, local: Any, part: Any, value: Any, wei
         seen[i] = s0
         wi = weight[i] if inside else 0.0
         w_in[i] = wi
-        x = value[i]
-        if relight:  # value * S(n now) / S(n then), S(n) = 1 + max(n . light, 0)
-            nx, ny, nz = normal[i, 0], normal[i, 1], normal[i, 2]
-            now = ((nx * f[0, 0] + ny * f[1, 0] + nz * f[2, 0]) * light[0]
-                   + (nx * f[0, 1] + ny * f[1, 1] + nz * f[2, 1]) * light[1]
-                   + (nx * f[0, 2] + ny * f[1, 2] + nz * f[2, 2]) * light[2])
-            then = normal_cam[i, 0] * light[0] + normal_cam[i, 1] * light[1] + normal_cam[i, 2] * light[2]
-            x *= (1.0 + max(now, 0.0)) / (1.0 + max(then, 0.0))
-        expected[i] = x
+        x = expected[i]
         g = group[i]
         wx = wi * x
         sums[g, 0] += wi

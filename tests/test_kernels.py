@@ -91,6 +91,28 @@ def test_the_template_is_relit_for_its_normals_turn():
     assert np.allclose(expected, relit(value, then, normal @ turn.T, light))
 
 
+def test_each_pixel_is_relit_by_its_own_parts_turn_in_whatever_order_the_parts_come():
+    rng = np.random.default_rng(9)
+    n, n_parts = 240, 3
+    part = rng.integers(0, n_parts, n)  # runs of every length, a part coming back after others
+    normal = rng.normal(size=(n, 3))
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    then = rng.normal(size=(n, 3))
+    then /= np.linalg.norm(then, axis=1, keepdims=True)
+    turns = [np.linalg.qr(rng.normal(size=(3, 3)))[0] for _ in range(n_parts)]
+    frames = _identity_frames(n_parts)
+    for k, turn in enumerate(turns):
+        frames[k, :3] = turn.T
+    value = rng.uniform(40, 200, n)
+    light = np.array([0.3, -0.5, -0.8])
+    _, _, _, _, expected, _ = photometric_residuals(
+        np.zeros((15, 20, 3), dtype=np.float32), frames, rng.normal(size=(n, 3)) * 0.01, part, value, np.ones(n),
+        part, np.ones(n_parts), np.zeros(n_parts), 100.0, np.array([10.0, 7.5]), light, normal, then, None)
+    now = np.array([turns[k] @ normal[i] for i, k in enumerate(part)])
+    assert np.allclose(expected, relit(value, then, now, light))
+    assert not np.allclose(expected, value)
+
+
 def test_the_robust_sums_are_the_cauchy_cost_and_its_weights():
     rng = np.random.default_rng(2)
     n = 1000
