@@ -15,7 +15,7 @@ from pintrack.errors import (
     ResultError,
     VideoError,
 )
-from pintrack.io import VideoReader, read_init, read_result, result_arrays, write_init, write_result
+from pintrack.io import ResultLog, VideoReader, read_init, read_result, result_arrays, write_init, write_result
 from pintrack.options import TrackerOptions
 from pintrack.pose import Pose
 from pintrack.tracker import FrameResult, Tracker
@@ -33,6 +33,7 @@ __all__ = [
     "PintrackError",
     "Pose",
     "ResultError",
+    "ResultLog",
     "Tracker",
     "TrackerOptions",
     "VideoError",

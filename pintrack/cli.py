@@ -17,11 +17,11 @@ import numpy as np
 
 from pintrack.body import Body
 from pintrack.errors import NameNotFoundError, OptionError, PintrackError
-from pintrack.io import VideoReader, check_writable, read_init, read_result, result_arrays, write_result
+from pintrack.io import ResultLog, VideoReader, check_writable, read_init, read_result, result_arrays, write_result
 from pintrack.kernels import warm_up
 from pintrack.options import PRESETS, TrackerOptions
 from pintrack.pose import Pose
-from pintrack.tracker import FrameResult, Tracker
+from pintrack.tracker import Tracker
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -66,7 +66,7 @@ def cmd_track(args: argparse.Namespace) -> int:
     check_writable(args.out)
     video = VideoReader(args.video)
     tracker = Tracker(body, pose, _method(args.method, args.set))
-    results: list[FrameResult] = []
+    results = ResultLog()  # the numbers alone: a long video's results stay small
     live = None
     if args.preview:
         from pintrack.viz.live import LiveView
@@ -98,7 +98,7 @@ def cmd_track(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.close()
     partial = interrupted or video.stopped_early or failure is not None
-    write_result(args.out, body, result_arrays(results, video.fps, partial))
+    write_result(args.out, body, results.arrays(video.fps, partial))
     if failure is not None:
         raise type(failure)(f"{failure}; kept the {len(results)} frames before it in {args.out} (marked partial)")
     if interrupted:

@@ -9,7 +9,7 @@ import queue
 import tempfile
 import threading
 import zipfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -213,7 +213,80 @@ def _atomic_write(path: Path, payload: bytes) -> None:
         raise
 
 
-def result_arrays(results: Sequence[FrameResult], fps: float = 30.0, partial: bool = False) -> dict[str, NDArray[Any]]:
+class ResultLog:
+    """A run's per-frame results packed into arrays as they come, for :func:`write_result`.
+
+    Kept as a list of :class:`pintrack.tracker.FrameResult`, a frame took about 3 kB of Python objects; here
+    it takes its numbers alone, ``nq + P + 6`` float64 (0.4 kB on the default body), in arrays grown by
+    doubling, so a long video's results stay small beside the tracker's own memory.
+    """
+
+    def __init__(self) -> None:
+        """An empty log."""
+        self._n = 0
+        self._q = np.empty((0, 0))  # (capacity, nq)
+        self._stats = np.empty((0, 6))  # (capacity, 6): scale, residual, inliers, pixels, confidence, lost
+        self._parts = np.empty((0, 0))  # (capacity, P), nan where a frame has none
+
+    def __len__(self) -> int:
+        """The number of frames logged."""
+        return self._n
+
+    def append(self, result: FrameResult) -> None:
+        """Log the next frame's result.
+
+        Raises:
+            ResultError: its q or part confidences are not as long as the frames' before.
+        """
+        q, parts = np.asarray(result.q, dtype=np.float64), np.asarray(result.part_confidence, dtype=np.float64)
+        if self._n == 0:
+            self._q, self._stats, self._parts = np.empty((64, q.size)), np.empty((64, 6)), np.empty((64, 0))
+        elif q.size != self._q.shape[1]:
+            raise ResultError(f"frame {self._n} has {q.size} values of q, the frames before {self._q.shape[1]}")
+        if parts.size and parts.size != self._parts.shape[1]:
+            if self._parts.shape[1]:
+                raise ResultError(f"frame {self._n} has {parts.size} part confidences, the frames before "
+                                 f"{self._parts.shape[1]}")
+            self._parts = np.full((len(self._q), parts.size), np.nan)  # the frames before had none
+        if self._n == len(self._q):
+            self._q, self._stats, self._parts = (np.concatenate([a, np.empty_like(a)])
+                                                 for a in (self._q, self._stats, self._parts))
+        i = self._n
+        self._q[i] = q
+        self._stats[i] = (result.scale_px_per_m, result.residual, result.inlier_fraction, result.n_pixels,
+                          result.confidence, result.lost)
+        self._parts[i] = parts if parts.size else np.nan
+        self._n += 1
+
+    def arrays(self, fps: float = 30.0, partial: bool = False) -> dict[str, NDArray[Any]]:
+        """The per-frame arrays of the run, as ``pintrack track`` writes them (see :func:`write_result`).
+
+        Args:
+            fps: the video's frame rate, for ``time_s``.
+            partial: the run stopped before the video's end (Ctrl-C or a failure).
+
+        Returns:
+            ``q`` (T, nq) and ``scale`` (T,) [px/m] as CONVENTIONS.md fixes them; ``residual`` (T,) [grey],
+            ``inlier_fraction``, ``n_pixels``, ``confidence`` and ``lost`` (T,); ``part_confidence`` (T, P),
+            nan where a frame has none (frame 0); ``time_s`` (T,) [s]; ``partial`` () bool.
+        """
+        n = self._n
+        stats = self._stats[:n]
+        return {
+            "q": self._q[:n].copy(),
+            "scale": stats[:, 0].copy(),
+            "residual": stats[:, 1].copy(),
+            "inlier_fraction": stats[:, 2].copy(),
+            "n_pixels": stats[:, 3].astype(np.int64),
+            "confidence": stats[:, 4].copy(),
+            "lost": stats[:, 5] != 0.0,
+            "part_confidence": self._parts[:n].copy(),
+            "time_s": np.arange(n) / fps,
+            "partial": np.array(partial),
+        }
+
+
+def result_arrays(results: Iterable[FrameResult], fps: float = 30.0, partial: bool = False) -> dict[str, NDArray[Any]]:
     """The per-frame arrays of a run, as ``pintrack track`` writes them (see :func:`write_result`).
 
     Args:
@@ -222,24 +295,12 @@ def result_arrays(results: Sequence[FrameResult], fps: float = 30.0, partial: bo
         partial: the run stopped before the video's end (Ctrl-C or a failure).
 
     Returns:
-        ``q`` (T, nq) and ``scale`` (T,) [px/m] as CONVENTIONS.md fixes them; ``residual`` (T,) [grey],
-        ``inlier_fraction``, ``n_pixels``, ``confidence`` and ``lost`` (T,); ``part_confidence`` (T, P), nan
-        where a frame has none (frame 0); ``time_s`` (T,) [s]; ``partial`` () bool.
+        as :meth:`ResultLog.arrays`.
     """
-    n_parts = max((len(r.part_confidence) for r in results), default=0)
-    return {
-        "q": np.array([r.q for r in results]),
-        "scale": np.array([r.scale_px_per_m for r in results]),
-        "residual": np.array([r.residual for r in results]),
-        "inlier_fraction": np.array([r.inlier_fraction for r in results]),
-        "n_pixels": np.array([r.n_pixels for r in results]),
-        "confidence": np.array([r.confidence for r in results]),
-        "lost": np.array([r.lost for r in results]),
-        "part_confidence": np.array([r.part_confidence if len(r.part_confidence) else np.full(n_parts, np.nan)
-                                     for r in results]),
-        "time_s": np.arange(len(results)) / fps,
-        "partial": np.array(partial),
-    }
+    log = ResultLog()
+    for result in results:
+        log.append(result)
+    return log.arrays(fps, partial)
 
 
 def write_result(path: str | Path, body: Body, arrays: dict[str, NDArray[Any]]) -> None:

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pintrack.errors import InitError, ResultError, VideoError
-from pintrack.io import VideoReader, read_init, read_result, result_arrays, write_init, write_result
+from pintrack.io import ResultLog, VideoReader, read_init, read_result, result_arrays, write_init, write_result
 from pintrack.pose import Pose
 
 
@@ -74,6 +74,34 @@ def test_result_arrays_are_what_the_command_line_writes_and_read_back_unchanged(
     for key, value in arrays.items():
         assert np.array_equal(back[key], value, equal_nan=value.dtype.kind == "f"), key
     assert back["joint_names"].tolist() == list(body.joint_names)
+
+
+def test_the_result_log_packs_every_frame_as_the_results_were_and_refuses_a_mismatch(body):
+    from pintrack.tracker import FrameResult
+
+    rng = np.random.default_rng(6)
+    n, n_parts = 150, len(body.parts)  # past the log's first capacity, twice
+    q = rng.normal(size=(n, body.nq))
+    parts = rng.uniform(-1, 1, (n, n_parts))
+    results = [FrameResult(0, q[0], 90.0)] + [
+        FrameResult(k, q[k], 90.0 + 0.1 * k, residual=float(rng.uniform(0, 9)), inlier_fraction=float(rng.uniform()),
+                    n_pixels=int(rng.integers(0, 6000)), confidence=float(rng.uniform(-1, 1)), lost=bool(k % 7 == 0),
+                    part_confidence=parts[k]) for k in range(1, n)]
+    log = ResultLog()
+    for r in results:
+        log.append(r)
+    arrays = log.arrays(fps=30.0)
+    assert len(log) == n and arrays["q"].shape == (n, body.nq) and np.array_equal(arrays["q"], q)
+    assert np.array_equal(arrays["n_pixels"], [r.n_pixels for r in results]) and arrays["n_pixels"].dtype == np.int64
+    assert arrays["lost"].dtype == bool and arrays["lost"].tolist() == [r.lost for r in results]
+    for key, field in (("scale", "scale_px_per_m"), ("residual", "residual"), ("inlier_fraction", "inlier_fraction"),
+                       ("confidence", "confidence")):
+        assert np.array_equal(arrays[key], [getattr(r, field) for r in results]), key
+    assert np.all(np.isnan(arrays["part_confidence"][0])) and np.array_equal(arrays["part_confidence"][1:], parts[1:])
+    with pytest.raises(ResultError, match="part confidences"):
+        log.append(FrameResult(n, q[0], 90.0, part_confidence=np.zeros(3)))
+    with pytest.raises(ResultError, match="values of q"):
+        log.append(FrameResult(n, q[0, :7], 90.0))
 
 
 def test_bad_result_files(body, tmp_path):
