@@ -423,7 +423,7 @@ class Tracker:
             pose = self._flow_prediction(prev_grey, grey, pose)
         self._key_sample = None
         tpls: list[_Template] = []  # coarsest first while built (the order the pixel subsets are drawn in)
-        watch_background = opts.recall and opts.recall_trigger == "background"
+        watch_background = self._watches_background
         ahead = None  # with visibility_ahead, the pose this frame is predicted at z-tests the templates too
         if opts.visibility_ahead and self._prev_pose is not None:
             ahead = self._extrapolated(self._prev_pose, self.pose)
@@ -493,6 +493,11 @@ class Tracker:
         return FrameResult(self._index, pose.q.copy(), pose.scale_px_per_m, residual, inliers, n_pixels, confidence,
                            lost, parts)
 
+    @property
+    def _watches_background(self) -> bool:
+        """Whether the recall is on and triggered by the background test (last-frame pixels moving with it)."""
+        return self.options.recall and self.options.recall_trigger == "background"
+
     def _scene(self, pyr: list[Level], background: NDArray[np.bool_]) -> Callable[[], NDArray[np.float64] | None]:
         """Start this frame's scene work; the returned call waits for it and gives the background's motion.
 
@@ -507,7 +512,7 @@ class Tracker:
             A call returning (2,) float64 the background's motion [px], or None where it is not measured.
         """
         opts = self.options
-        watch_background = opts.recall and opts.recall_trigger == "background"
+        watch_background = self._watches_background
         keep_mosaic = (watch_background and opts.search and opts.search_coverage > 0) or opts.foreground_weight > 0
         measure = watch_background or keep_mosaic
         assert self._prev is not None
@@ -548,7 +553,7 @@ class Tracker:
         core issue's Tai Chi rendering, frame 40: without them the search's pick, 26 px off, won over the
         solution, 6 px off). On the model trigger every part of a lost chain loses them.
         """
-        by_background = self.options.recall and self.options.recall_trigger == "background"
+        by_background = self._watches_background
         slipped = [k for c in lost_chains for k in self.body.chains[c].parts
                    if not by_background or self._bg_share[k] >= _SHARE_HELD]
         return [replace(t, weight=t.weight * ~((t.source == 0) & np.isin(t.part, slipped))) for t in tpls]
@@ -864,17 +869,21 @@ class Tracker:
     def _unclaimed(self, foreground: NDArray[np.float32], q: NDArray[np.float64], parts: tuple[int, ...],
                    cam: Camera) -> NDArray[np.float32]:
         """``foreground`` (H, W) with the pixels of every part but ``parts`` at ``q`` zeroed (they are claimed)."""
-        others = [k for k in range(len(self.body.parts)) if k not in parts]
-        centres, rots = self.body.part_poses(q, self._data)
-        claimed = covered(cam, centres[others], rots[others], self._semi_axes[others])
-        return np.where(claimed, 0.0, foreground).astype(np.float32)
+        others, centres, rots = self._rest_posed(q, parts)
+        return np.where(covered(cam, centres, rots, self._semi_axes[others]), 0.0, foreground).astype(np.float32)
 
     def _rest_of_body(self, q: NDArray[np.float64], parts: tuple[int, ...], cam: Camera) -> NDArray[np.intp]:
         """(H, W) int the part each pixel shows at ``q`` when ``parts`` are left out (-1: none)."""
+        others, centres, rots = self._rest_posed(q, parts)
+        ras = rasterize(cam, centres, rots, self._semi_axes[others])
+        return np.where(ras.part_id >= 0, others[np.maximum(ras.part_id, 0)], -1)
+
+    def _rest_posed(self, q: NDArray[np.float64], parts: tuple[int, ...],
+                    ) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
+        """(R,) int every part but ``parts``, and their (R, 3) ellipsoid centres and (R, 3, 3) axes at ``q``."""
         others = np.array([k for k in range(len(self.body.parts)) if k not in parts], dtype=np.intp)
         centres, rots = self.body.part_poses(q, self._data)
-        ras = rasterize(cam, centres[others], rots[others], self._semi_axes[others])
-        return np.where(ras.part_id >= 0, others[np.maximum(ras.part_id, 0)], -1)
+        return others, centres[others], rots[others]
 
     def _part_model(self, key: _Template, parts: tuple[int, ...], kin: ChainKinematics) -> PartModel:
         """The first-frame model ``key``'s points on ``parts`` (at most ``_SEARCH_POINTS`` a part), for the search."""
