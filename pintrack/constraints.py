@@ -27,10 +27,11 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from pintrack.body import Body
-from pintrack.kernels import Rows, part_grams
+from pintrack.kernels import Rows, feature_maps, part_grams, pixel_flow_rows
 from pintrack.reparam import reparametrised
 
 N_ROOT = 6  # d log s, vx, vy, wx, wy, wz
+_EYE3 = np.eye(3)
 
 
 @dataclass(frozen=True)
@@ -46,11 +47,6 @@ class MotionModel:
     linear: NDArray[np.float64]
     angular: NDArray[np.float64]
     active: NDArray[np.bool_]
-
-    def part_twists(self) -> NDArray[np.float64]:
-        """(P, 5, n) float64 rows [Vx, Vy, Wx, Wy, Wz] per part, zero where a parameter does not move it."""
-        t = np.concatenate([self.linear[:, :2], self.angular], axis=1).T  # (5, n)
-        return t[None, :, :] * self.active[:, None, :]
 
 
 def motion_model(
@@ -87,13 +83,14 @@ def motion_model(
     ang[N_ROOT:] = data.J[3:, N_ROOT:].T
     if reparam:
         for g in body.groups:
-            if not reparametrised(g, q, reparam_from_deg):
+            # (the spherical test first: most groups are not, and this runs at every evaluation)
+            if not (g.spherical and reparametrised(g, q, reparam_from_deg)):
                 continue
             sk = _skew(np.asarray(data.oMi[g.joint_ids[0]].translation))
             for k, j in enumerate(g.joint_ids):
                 iv = model.idx_vs[j]
                 lin[iv] = sk[:, k]
-                ang[iv] = np.eye(3)[k]
+                ang[iv] = _EYE3[k]
     return MotionModel(linear=lin, angular=ang, active=body.moved_by)
 
 
@@ -118,16 +115,9 @@ def pixel_flow(
     Returns:
         (N, 2, n) float64 d(u, v)/d theta [px/unit].
     """
-    act = motion.active[part]  # (N, n)
-    v, w = motion.linear.T, motion.angular.T  # (3, n)
-    x, y, z = (points[:, k : k + 1] for k in range(3))
-    # the image components of v + w x p, written out: np.cross costs more than the products for 3-vectors
-    flow = np.empty((len(points), 2, v.shape[1]))
-    flow[:, 0] = act * (v[0] + (w[1] * z - w[2] * y))
-    flow[:, 1] = act * (v[1] + (w[2] * x - w[0] * z))
-    flow *= scale_px_per_m
-    flow[:, :, 0] = scale_px_per_m * points[:, :2]
-    return flow
+    # column j > 0 is s * P (V_j + W_j x p) where j moves the point's part, else 0; column 0 (d log s) is
+    # s * (X, Y), the scaling about the image centre (compiled: pintrack.kernels.pixel_flow_rows)
+    return pixel_flow_rows(motion.active, motion.linear, motion.angular, points, part, scale_px_per_m)
 
 
 def _features(points: NDArray[np.float64], grad: NDArray[np.floating], scale_px_per_m: float) -> NDArray[np.float64]:
@@ -158,12 +148,7 @@ def _feature_maps(motion: MotionModel) -> NDArray[np.float64]:
     Row 0 picks the scale column; rows 1-5 are the part's twists [Vx, Vy, Wx, Wy, Wz] with the scale
     column cleared (the scale's row is the feature Ix X + Iy Y alone).
     """
-    twists = motion.part_twists()  # (P, 5, n)
-    maps = np.zeros((twists.shape[0], 6, twists.shape[2]))
-    maps[:, 1:] = twists
-    maps[:, 1:, 0] = 0.0
-    maps[:, 0, 0] = 1.0
-    return maps
+    return feature_maps(motion.active, motion.linear, motion.angular)
 
 
 def _part_blocks(

@@ -10,7 +10,9 @@ gain and offset, the robust cost). The decomposition of a spherical joint's rota
 the z-buffer loop of :func:`pintrack.raster.rasterize` (0.4 ms a full frame against 1.8 ms in numpy, which
 made a dozen full-frame temporaries per part). So are the search's scores (:mod:`pintrack.search`): each
 sample's chain frames composed and every model point sampled in one pass, 4 to 7 times faster than the numpy
-code they replaced, which built a (samples, points) array for each of a dozen steps.
+code they replaced, which built a (samples, points) array for each of a dozen steps. The few small loops run at
+every solver step (the pixel flow of the step prior's anchors, the per-part feature maps of the normal
+equations, the relit template's factors) are here for the same reason: numpy's calls cost most of them.
 
 Everything compiles on first use (10-15 s, once: numba's ``cache=True`` keeps the machine code
 beside this file, or under the user's cache directory where that is not writable); :func:`warm_up` does it
@@ -363,6 +365,27 @@ def _grams(points: Any, gradient: Any, weight: Any, residual: Any, part: Any, n_
     return gram, rhs
 
 
+@njit(cache=True, nogil=True)
+def _relight_factors(gain: Any, group: Any, value: Any, shading_then: Any) -> Any:  # pragma: no cover
+    out = np.empty(value.shape[0])
+    for i in range(value.shape[0]):
+        out[i] = (-gain[group[i]] * value[i]) / shading_then[i]
+    return out
+
+
+def relight_factors(gain: NDArray[np.float64], group: NDArray[np.intp], value: NDArray[np.float64],
+                    shading_then: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(N,) float64 the factors :func:`part_grams` takes for the relit template's turn, ``-gain * value / S``.
+
+    Args:
+        gain: (G,) float64 each group's brightness gain.
+        group: (N,) int each pixel's group.
+        value: (N,) float64 the template's brightness [grey].
+        shading_then: (N,) float64 the shading of each pixel's normal when the template was taken.
+    """
+    return _relight_factors(gain, group, value, shading_then)
+
+
 def part_grams(
     points: NDArray[np.float64], gradient: NDArray[np.floating], weight: NDArray[np.float64],
     residual: NDArray[np.float64], part: NDArray[np.intp], n_parts: int, scale_px_per_m: float,
@@ -403,6 +426,77 @@ def part_grams(
                        np.ascontiguousarray(residual, dtype=np.float64), part, n_parts, float(scale_px_per_m),
                        normal, frames, light, coef, len(coef), *(_NO_ROWS if extra is None else extra))
     return gram, rhs
+
+
+@njit(cache=True, nogil=True)
+def _flow(active: Any, linear: Any, angular: Any, points: Any, part: Any, scale: float) -> Any:  # pragma: no cover
+    n, m = points.shape[0], linear.shape[0]
+    flow = np.empty((n, 2, m))
+    for i in range(n):
+        x, y, z = points[i, 0], points[i, 1], points[i, 2]
+        act = active[part[i]]
+        flow[i, 0, 0] = scale * x
+        flow[i, 1, 0] = scale * y
+        for j in range(1, m):
+            a = 1.0 if act[j] else 0.0
+            v, w = linear[j], angular[j]
+            # the products in numpy's order (pintrack.constraints.pixel_flow before it was compiled), so the
+            # same bits: the active mask times v + w x p, then the scale
+            flow[i, 0, j] = (a * (v[0] + (w[1] * z - w[2] * y))) * scale
+            flow[i, 1, j] = (a * (v[1] + (w[2] * x - w[0] * z))) * scale
+    return flow
+
+
+@njit(cache=True, nogil=True)
+def _maps(active: Any, linear: Any, angular: Any) -> Any:  # pragma: no cover
+    n_parts, m = active.shape[0], linear.shape[0]
+    maps = np.zeros((n_parts, 6, m))
+    for k in range(n_parts):
+        maps[k, 0, 0] = 1.0
+        for j in range(1, m):
+            a = 1.0 if active[k, j] else 0.0
+            # the twist times the mask, as numpy's product of the two arrays gave it (signed zeros too)
+            maps[k, 1, j] = linear[j, 0] * a
+            maps[k, 2, j] = linear[j, 1] * a
+            maps[k, 3, j] = angular[j, 0] * a
+            maps[k, 4, j] = angular[j, 1] * a
+            maps[k, 5, j] = angular[j, 2] * a
+    return maps
+
+
+def feature_maps(active: NDArray[np.bool_], linear: NDArray[np.float64], angular: NDArray[np.float64],
+                 ) -> NDArray[np.float64]:
+    """(P, 6, n) float64 each part's feature-to-row matrix (:func:`pintrack.constraints.normal_equations`).
+
+    Row 0 picks the scale column (a pixel's feature ``Ix X + Iy Y`` is its row's entry there); rows 1-5 are
+    the part's twists [Vx, Vy, Wx, Wy, Wz] where the parameter moves the part, else 0, with the scale column 0.
+
+    Args:
+        active: (P, n) bool whether parameter j moves part k.
+        linear: (n, 3) float64 each parameter's twist, linear part [m/unit].
+        angular: (n, 3) float64 its angular part [rad/unit].
+    """
+    return _maps(active, np.ascontiguousarray(linear, dtype=np.float64),
+                 np.ascontiguousarray(angular, dtype=np.float64))
+
+
+def pixel_flow_rows(active: NDArray[np.bool_], linear: NDArray[np.float64], angular: NDArray[np.float64],
+                    points: NDArray[np.float64], part: NDArray[np.intp], scale_px_per_m: float) -> NDArray[np.float64]:
+    """(N, 2, n) float64 each point's pixel motion per unit of each motion parameter [px/unit].
+
+    The loop of :func:`pintrack.constraints.pixel_flow`, which says what it computes: at a few dozen points
+    (the step prior's, at every step) numpy's dozen calls over (N, n) arrays cost most of it.
+
+    Args:
+        active: (P, n) bool whether parameter j moves part k.
+        linear: (n, 3) float64 each parameter's twist, linear part [m/unit].
+        angular: (n, 3) float64 its angular part [rad/unit].
+        points: (N, 3) float64 camera-frame points [m].
+        part: (N,) int their parts.
+        scale_px_per_m: the level's scale s [px/m].
+    """
+    lin, ang = np.ascontiguousarray(linear, dtype=np.float64), np.ascontiguousarray(angular, dtype=np.float64)
+    return _flow(active, lin, ang, np.ascontiguousarray(points, dtype=np.float64), part, float(scale_px_per_m))
 
 
 @njit(cache=True, nogil=True)
@@ -526,6 +620,9 @@ def warm_up() -> float:
     coverage_sums(np.zeros((2, 2), dtype=np.float32), np.eye(4), one_joint, np.eye(3)[:1], angles, part[:1],
                   zeros[:1], np.eye(3)[None], np.ones((1, 3)), 1.0, np.zeros(2), np.zeros((2, 2)))
     distinct_best(angles, np.arange(2), np.ones(1, dtype=bool), 0.1, 1)
+    relight_factors(np.ones(1), part, ones, ones)
+    feature_maps(np.ones((1, 2), dtype=bool), np.zeros((2, 3)), np.zeros((2, 3)))
+    pixel_flow_rows(np.ones((1, 2), dtype=bool), np.zeros((2, 3)), np.zeros((2, 3)), zeros, part, 1.0)
     return time.perf_counter() - start
 
 

@@ -71,7 +71,7 @@ def apply_step(
     if reparam:
         model = body.model
         for g in body.groups:
-            if not reparametrised(g, pose.q, reparam_from_deg):
+            if not (g.spherical and reparametrised(g, pose.q, reparam_from_deg)):  # (the cheap test first)
                 continue
             iv = [model.idx_vs[j] for j in g.joint_ids]
             iq = list(g.q_index)

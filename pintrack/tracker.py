@@ -31,7 +31,7 @@ from pintrack.constraints import MotionModel, motion_model, normal_equations, pi
 from pintrack.errors import InitError, NameNotFoundError, VideoError
 from pintrack.flowfit import flow_step
 from pintrack.image import Level, pyramid
-from pintrack.kernels import Rows, outside_rows, photometric_residuals, robust_sums
+from pintrack.kernels import Rows, outside_rows, photometric_residuals, relight_factors, robust_sums
 from pintrack.lighting import light_from_shading, light_step, shading
 from pintrack.options import DEFAULT_SWEEP_PARTS, TrackerOptions
 from pintrack.pose import Pose, apply_step
@@ -1175,7 +1175,7 @@ class Tracker:
         if light is not None and opts.relight_jacobian and self.shaded and np.any(light):
             # the residual is seen - gain * relit + offset: its turn rate is the relit brightness's
             # (pintrack.lighting.relit_turn_rate) times -gain, summed into the normal equations per pixel
-            coef = -tpl.gain[tpl.group] * tpl.value / self._shading_then(tpl.normal_cam, light)
+            coef = relight_factors(tpl.gain, tpl.group, tpl.value, self._shading_then(tpl.normal_cam, light))
             relight = (tpl.normal, frames, light, coef)
         lin = _Linearisation(motion, frames, pts, tpl.part, g, ww, res, evidence, level, relight)
         if self._outside is not None:
@@ -1240,10 +1240,11 @@ class Tracker:
         seen = (motion.active * lin.evidence[:, None]).sum(axis=0)
         frozen = seen < opts.min_evidence * 0.25**lin.level
         frozen[:6] = False
-        hess[frozen, :] = 0.0
-        hess[:, frozen] = 0.0
-        hess[frozen, frozen] = 1.0
-        grad[frozen] = 0.0
+        if frozen.any():  # (seldom: the masked writes cost more than the test at every step)
+            hess[frozen, :] = 0.0
+            hess[:, frozen] = 0.0
+            hess[frozen, frozen] = 1.0
+            grad[frozen] = 0.0
         return hess, grad
 
     def _prior(self, motion: MotionModel, cam: Camera, frames: _Frames) -> NDArray[np.float64]:

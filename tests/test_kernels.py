@@ -3,7 +3,16 @@ import pytest
 
 from pintrack.camera import Camera
 from pintrack.image import pyramid
-from pintrack.kernels import appearance_ncc, coverage_sums, distinct_best, photometric_residuals, robust_sums
+from pintrack.kernels import (
+    appearance_ncc,
+    coverage_sums,
+    distinct_best,
+    feature_maps,
+    photometric_residuals,
+    pixel_flow_rows,
+    relight_factors,
+    robust_sums,
+)
 from pintrack.lighting import relit, shading
 from pintrack.options import TrackerOptions
 from pintrack.search import ChainKinematics
@@ -267,3 +276,44 @@ def test_the_distinct_picks_are_the_best_not_within_reach_of_a_better_one():
         got = distinct_best(pool, order, joints, apart, keep)
         assert got.tolist() == want
         assert len(want) == (1 if apart > 2 else keep)
+
+
+def _twists(rng: np.random.Generator, n_parts: int = 5, n: int = 12) -> tuple[np.ndarray, ...]:
+    """A random (P, n) activity mask and (n, 3) linear and angular twists, column 0 (the scale's) zero."""
+    active = rng.uniform(size=(n_parts, n)) < 0.6
+    active[:, :6] = True
+    linear, angular = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    linear[0] = angular[0] = 0.0
+    return active, linear, angular
+
+
+def test_the_pixel_flow_is_each_points_image_motion_under_each_twist():
+    """Column j > 0 is s * P (V_j + W_j x p) where j moves the point's part, else 0; column 0 is s * (X, Y)."""
+    rng = np.random.default_rng(11)
+    active, linear, angular = _twists(rng)
+    points, part = rng.normal(size=(40, 3)), rng.integers(0, 5, 40)
+    flow = pixel_flow_rows(active, linear, angular, points, part, 80.0)
+    moved = linear[None] + np.cross(angular[None], points[:, None])  # (N, n, 3) v + w x p
+    expected = 80.0 * moved[:, :, :2].transpose(0, 2, 1) * active[part][:, None, :]
+    expected[:, :, 0] = 80.0 * points[:, :2]
+    assert np.allclose(flow, expected, rtol=1e-12, atol=1e-12)
+    assert np.all(flow[:, :, 1:][~np.repeat(active[part][:, None, 1:], 2, axis=1)] == 0.0)
+
+
+def test_the_feature_maps_are_each_parts_twists_masked_below_the_scale_row():
+    """T_k: row 0 picks the scale column, rows 1-5 are [Vx, Vy, Wx, Wy, Wz] where j moves part k, else 0."""
+    rng = np.random.default_rng(12)
+    active, linear, angular = _twists(rng)
+    maps = feature_maps(active, linear, angular)
+    twists = np.concatenate([linear[:, :2], angular], axis=1).T  # (5, n)
+    expected = np.zeros((5, 6, 12))
+    expected[:, 0, 0] = 1.0
+    expected[:, 1:, 1:] = twists[None, :, 1:] * active[:, None, 1:]
+    assert np.array_equal(maps, expected)
+
+
+def test_the_relight_factors_are_minus_the_gain_times_the_value_over_the_shading():
+    rng = np.random.default_rng(13)
+    gain, group = rng.uniform(0.7, 1.4, 6), rng.integers(0, 6, 50)
+    value, shade = rng.uniform(0, 255, 50), rng.uniform(1.0, 2.5, 50)
+    assert np.array_equal(relight_factors(gain, group, value, shade), -gain[group] * value / shade)
