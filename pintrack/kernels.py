@@ -10,8 +10,8 @@ gain and offset, the robust cost). The decomposition of a spherical joint's rota
 the z-buffer loop of :func:`pintrack.raster.rasterize` (0.4 ms a full frame against 1.8 ms in numpy, which
 made a dozen full-frame temporaries per part). So are the search's scores (:mod:`pintrack.search`): each
 sample's chain frames composed and every model point sampled in one pass, 4 to 7 times faster than the numpy
-code they replaced, which built a (samples, points) array for each of a dozen steps. The few small loops run at
-every solver step (the pixel flow of the step prior's anchors, the per-part feature maps of the normal
+code they replaced, which built a (samples, points) array for each of a dozen steps. The small loops that run
+at every solver step (the pixel flow of the step prior's anchors, the per-part feature maps of the normal
 equations, the relit template's factors) are here for the same reason: numpy's calls cost most of them.
 
 Everything compiles on first use (10-15 s, once: numba's ``cache=True`` keeps the machine code
@@ -440,8 +440,8 @@ def _flow(active: Any, linear: Any, angular: Any, points: Any, part: Any, scale:
         for j in range(1, m):
             a = 1.0 if act[j] else 0.0
             v, w = linear[j], angular[j]
-            # the products in numpy's order (pintrack.constraints.pixel_flow before it was compiled), so the
-            # same bits: the active mask times v + w x p, then the scale
+            # the operations in the order of the numpy code this replaced, so the same bits: the active mask
+            # times v + w x p, then the scale
             flow[i, 0, j] = (a * (v[0] + (w[1] * z - w[2] * y))) * scale
             flow[i, 1, j] = (a * (v[1] + (w[2] * x - w[0] * z))) * scale
     return flow
