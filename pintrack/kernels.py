@@ -562,6 +562,39 @@ def _covered(height: int, width: int, scale: float, cx: float, cy: float, centre
     return covered
 
 
+@njit(cache=True, nogil=True)
+def _interior(part_id: Any, margin: int) -> Any:  # pragma: no cover
+    h, w = part_id.shape
+    ok = part_id >= 0
+    pid = part_id.copy()
+    for _ in range(margin):
+        out = ok.copy()
+        for r in range(h):
+            for c in range(w):
+                if not ok[r, c]:
+                    continue
+                k = pid[r, c]
+                if ((r > 0 and pid[r - 1, c] != k) or (r < h - 1 and pid[r + 1, c] != k)
+                        or (c > 0 and pid[r, c - 1] != k) or (c < w - 1 and pid[r, c + 1] != k)):
+                    out[r, c] = False
+        ok = out
+        for r in range(h):
+            for c in range(w):
+                if not ok[r, c]:
+                    pid[r, c] = -2
+    return ok
+
+
+def interior_pixels(part_id: NDArray[np.int16], margin: int) -> NDArray[np.bool_]:
+    """(H, W) bool the labelled pixels (``part_id >= 0``) at least ``margin`` 4-neighbour steps from any other label.
+
+    Each step drops the pixels with a 4-neighbour of another label (or dropped), inside the image (its
+    border is not a label); :func:`pintrack.raster.interior_mask` says why. A dozen whole-array numpy
+    operations a step cost ten times this loop on a body's box.
+    """
+    return _interior(np.ascontiguousarray(part_id, dtype=np.int16), int(margin))
+
+
 def covered_pixels(
     height: int, width: int, scale_px_per_m: float, centre: NDArray[np.float64], centres: NDArray[np.float64],
     quadrics: NDArray[np.float64], boxes: NDArray[np.intp],
@@ -621,6 +654,7 @@ def warm_up() -> float:
                   zeros[:1], np.eye(3)[None], np.ones((1, 3)), 1.0, np.zeros(2), np.zeros((2, 2)))
     distinct_best(angles, np.arange(2), np.ones(1, dtype=bool), 0.1, 1)
     relight_factors(np.ones(1), part, ones, ones)
+    interior_pixels(np.zeros((2, 2), dtype=np.int16), 1)
     feature_maps(np.ones((1, 2), dtype=bool), np.zeros((2, 3)), np.zeros((2, 3)))
     pixel_flow_rows(np.ones((1, 2), dtype=bool), np.zeros((2, 3)), np.zeros((2, 3)), zeros, part, 1.0)
     return time.perf_counter() - start

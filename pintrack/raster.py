@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pintrack.camera import Camera
-from pintrack.kernels import covered_pixels, raster_ellipsoids
+from pintrack.kernels import covered_pixels, interior_pixels, raster_ellipsoids
 
 
 @dataclass(frozen=True)
@@ -117,15 +117,5 @@ def interior_mask(part_id: NDArray[np.int16], margin: int = 1) -> NDArray[np.boo
 
 
 def _interior(part_id: NDArray[np.int16], margin: int) -> NDArray[np.bool_]:
-    """:func:`interior_mask` of a whole image."""
-    ok = part_id >= 0
-    for _ in range(margin):
-        pid = part_id
-        same = np.ones_like(ok)
-        same[1:, :] &= pid[1:, :] == pid[:-1, :]
-        same[:-1, :] &= pid[:-1, :] == pid[1:, :]
-        same[:, 1:] &= pid[:, 1:] == pid[:, :-1]
-        same[:, :-1] &= pid[:, :-1] == pid[:, 1:]
-        ok &= same
-        part_id = np.where(ok, part_id, -2).astype(np.int16)
-    return ok
+    """:func:`interior_mask` of a whole image (compiled: :func:`pintrack.kernels.interior_pixels`)."""
+    return interior_pixels(part_id, margin)

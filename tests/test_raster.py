@@ -69,6 +69,21 @@ def test_interior_mask_drops_boundaries():
     assert m[4, 3] and not m[2, 3] and not m[4, 4] and not m[4, 5] and m[4, 6]
 
 
+def _eroded(part_id: np.ndarray, margin: int) -> np.ndarray:
+    """The interior mask by whole-array numpy steps (the code the compiled loop replaced)."""
+    ok = part_id >= 0
+    for _ in range(margin):
+        pid = part_id
+        same = np.ones_like(ok)
+        same[1:, :] &= pid[1:, :] == pid[:-1, :]
+        same[:-1, :] &= pid[:-1, :] == pid[1:, :]
+        same[:, 1:] &= pid[:, 1:] == pid[:, :-1]
+        same[:, :-1] &= pid[:, :-1] == pid[:, 1:]
+        ok &= same
+        part_id = np.where(ok, part_id, -2).astype(np.int16)
+    return ok
+
+
 def test_interior_mask_taken_in_the_bodys_box_is_the_whole_images():
     rng = np.random.default_rng(2)
     for trial in range(40):
@@ -79,4 +94,5 @@ def test_interior_mask_taken_in_the_bodys_box_is_the_whole_images():
         pid[rng.random(pid.shape) < 0.05] = -1
         for margin in (1, 2, 3):
             assert np.array_equal(interior_mask(pid, margin), _interior(pid, margin))
+            assert np.array_equal(_interior(pid, margin), _eroded(pid, margin))
     assert not interior_mask(np.full((5, 5), -1, dtype=np.int16), 2).any()
