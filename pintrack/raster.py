@@ -112,10 +112,5 @@ def interior_mask(part_id: NDArray[np.int16], margin: int = 1) -> NDArray[np.boo
     # within the body's box and a pixel round it every body pixel has all its neighbours, and the erosion
     # never reaches past the body, so the box alone gives the same mask at a fraction of the frame's cost
     box = np.s_[max(rows[0] - 1, 0):rows[-1] + 2, max(cols[0] - 1, 0):cols[-1] + 2]
-    out[box] = _interior(part_id[box], margin)
+    out[box] = interior_pixels(part_id[box], margin)  # compiled: the erosion's steps
     return out
-
-
-def _interior(part_id: NDArray[np.int16], margin: int) -> NDArray[np.bool_]:
-    """:func:`interior_mask` of a whole image (compiled: :func:`pintrack.kernels.interior_pixels`)."""
-    return interior_pixels(part_id, margin)

@@ -527,7 +527,7 @@ class Tracker:
             self._outside = self._outside_levels(pyr) if opts.foreground_weight > 0 else None
             return bg_shift
 
-        if not (opts.scene_thread and (measure or opts.foreground_weight > 0)):
+        if not (opts.scene_thread and measure):  # (measure holds whenever there is any of the work)
             result = work()
             return lambda: result
         if self._worker is None:

@@ -1,7 +1,8 @@
 import numpy as np
 
 from pintrack.camera import Camera
-from pintrack.raster import _interior, covered, interior_mask, rasterize
+from pintrack.kernels import interior_pixels
+from pintrack.raster import covered, interior_mask, rasterize
 
 
 def test_sphere_area_depth_and_occlusion():
@@ -93,6 +94,6 @@ def test_interior_mask_taken_in_the_bodys_box_is_the_whole_images():
         pid[r0:r1, c0:c1] = rng.integers(0, 3, (r1 - r0, c1 - c0)) if trial % 2 else rng.integers(0, 2)
         pid[rng.random(pid.shape) < 0.05] = -1
         for margin in (1, 2, 3):
-            assert np.array_equal(interior_mask(pid, margin), _interior(pid, margin))
-            assert np.array_equal(_interior(pid, margin), _eroded(pid, margin))
+            assert np.array_equal(interior_mask(pid, margin), interior_pixels(pid, margin))
+            assert np.array_equal(interior_pixels(pid, margin), _eroded(pid, margin))
     assert not interior_mask(np.full((5, 5), -1, dtype=np.int16), 2).any()
